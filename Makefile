@@ -1,0 +1,102 @@
+# dhsolve - plain Makefile.  make deps; make; make test; make install PREFIX=... DESTDIR=...
+PREFIX   ?= /usr/local
+DESTDIR  ?=
+BINDIR   ?= $(PREFIX)/bin
+MANDIR   ?= $(PREFIX)/share/man
+DATADIR  ?= $(PREFIX)/share/dhsolve
+CC       ?= cc
+CXX      ?= g++
+OPT      ?= -O2
+CFLAGS   ?= $(OPT) -g
+CXXFLAGS ?= $(OPT) -g
+WARN     := -Wall -Wextra
+VERSION  := 0.1.0
+
+ifeq ($(SANITIZE),1)
+SAN      := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+BUILD    ?= build-san
+else
+SAN      :=
+BUILD    ?= build
+endif
+
+ALL_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(SAN) -MMD -MP \
+                -DDHSOLVE_VERSION='"$(VERSION)"' -DDHSOLVE_ROBOTDIR='"$(DATADIR)/robots"'
+ALL_CXXFLAGS := -std=c++17 $(WARN) $(CXXFLAGS) $(SAN) -MMD -MP -isystem /usr/include/eigen3
+# code that includes Debian's KDL headers must agree with KDL's Eigen alignment
+KDL_FLAGS    := -std=c++17 -O2 -g $(SAN) -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 \
+                -DEIGEN_MALLOC_ALREADY_ALIGNED=1 -I/usr/include/eigen3 -Isrc
+LDLIBS       := -lm
+
+LIB_C   := $(filter-out src/main.c,$(wildcard src/*.c))
+LIB_CXX := $(wildcard src/*.cpp)
+LIB_OBJ := $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
+LIB     := $(BUILD)/libdhsolve.a
+BIN     := dhsolve$(if $(filter 1,$(SANITIZE)),-san,)
+
+TEST_C   := $(wildcard tests/test_*.c)
+TEST_CXX := $(wildcard tests/test_*.cpp)
+TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)/tests/%)
+
+DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
+            python3-venv iproute2 clang valgrind parallel man-db groff-base
+
+.PHONY: all deps pydeps test check install uninstall clean
+all: $(BIN)
+
+$(BUILD)/%.o: src/%.c
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(BUILD)/%.o: src/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(ALL_CXXFLAGS) -c $< -o $@
+
+$(LIB): $(LIB_OBJ)
+	rm -f $@
+	ar rcs $@ $^
+
+$(BIN): $(BUILD)/main.o $(LIB)
+	$(CXX) $(SAN) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/%.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Isrc $< -o $@ $(LIB) -lcmocka -lstdc++ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/%.cpp $(LIB)
+	@mkdir -p $(@D)
+	$(CXX) $(KDL_FLAGS) $< -o $@ $(LIB) -lorocos-kdl $(LDLIBS)
+
+# Debian packages: installs only what is missing, silent when all is there
+deps:
+	@missing=$$(for p in $(DEB_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:" $$missing; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	fi
+
+# python helpers for tests and scripts/
+pydeps: .venv/.stamp
+.venv/.stamp: scripts/requirements.txt
+	@test -x .venv/bin/python || python3 -m venv .venv
+	@.venv/bin/pip install -q -r scripts/requirements.txt
+	@touch $@
+
+test check: $(BIN) $(TEST_BIN) pydeps
+	@DHSOLVE=./$(BIN) BUILD=$(BUILD) tests/run.sh
+
+install: $(BIN)
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1 $(DESTDIR)$(MANDIR)/man5 $(DESTDIR)$(DATADIR)/robots
+	install -m 755 $(BIN) $(DESTDIR)$(BINDIR)/dhsolve
+	install -m 644 man/dhsolve.1 $(DESTDIR)$(MANDIR)/man1/dhsolve.1
+	install -m 644 man/dhsolve.5 $(DESTDIR)$(MANDIR)/man5/dhsolve.5
+	install -m 644 robots/*.dh robots/README $(DESTDIR)$(DATADIR)/robots/
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/dhsolve $(DESTDIR)$(MANDIR)/man1/dhsolve.1 $(DESTDIR)$(MANDIR)/man5/dhsolve.5
+	rm -rf $(DESTDIR)$(DATADIR)
+
+clean:
+	rm -rf build build-san dhsolve dhsolve-san
+
+-include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d)

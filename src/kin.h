@@ -1,0 +1,43 @@
+/* kin.h - forward kinematics and geometric Jacobians.
+ * every function reads the model and writes only the workspace or caller arrays;
+ * no allocation after dh_kin_alloc.
+ */
+#ifndef DH_KIN_H
+#define DH_KIN_H
+
+#include "model.h"
+
+typedef struct {
+    int nlink;
+    double *v;              /* (nlink) joint variable per link */
+    dh_frame *frame;        /* (nlink) T_0^i, base transform included */
+    dh_frame tool;          /* T_0^tool */
+    double *jl;             /* (6 x nlink) scratch: link-joint Jacobian, row-major */
+} dh_kin;
+
+/* allocates */
+dh_kin *dh_kin_alloc(const dh_model *m);
+void dh_kin_free(dh_kin *k);
+
+/* all link frames and the tool frame at q */
+void dh_fk(const dh_model *m, const double *q, dh_kin *k);
+
+/* geometric Jacobian (6 x nq, row-major, rows vx vy vz wx wy wz, base axes) of the point p
+ * (base coordinates) rigidly attached to link `link` (0-based), with respect to q
+ * (chain rule through the coupling). needs dh_fk first. */
+void dh_jac_point(const dh_model *m, dh_kin *k, int link, const double p[3], double *J);
+
+/* Jacobian at the tool origin; tool_axes != 0 expresses both halves in tool axes */
+void dh_jac_tool(const dh_model *m, dh_kin *k, int tool_axes, double *J);
+
+/* last link of the tool chain (0-based) */
+int dh_tool_link(const dh_model *m);
+
+/* frame helpers */
+void dhu_frame_identity(dh_frame *f);
+void dhu_frame_mul(const dh_frame *a, const dh_frame *b, dh_frame *out);
+void dhu_frame_to44(const dh_frame *f, double T[16]);
+/* one DH link transform */
+void dhu_dh(int convention, double a, double alpha, double d, double theta, dh_frame *out);
+
+#endif

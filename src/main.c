@@ -1,0 +1,592 @@
+/* main.c - the command line: options, verbs, the streaming loop.  the only file that
+ * prints diagnostics or exits. */
+#include "kin.h"
+#include "model.h"
+#include "numio.h"
+#include "out.h"
+#include "rank.h"
+#include "records.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifndef DHSOLVE_VERSION
+#define DHSOLVE_VERSION "0.1.0"
+#endif
+#ifndef DHSOLVE_ROBOTDIR
+#define DHSOLVE_ROBOTDIR "/usr/local/share/dhsolve/robots"
+#endif
+
+/* exit status, as dhsolve(1) documents it */
+enum { EXIT_RECORD = 1, EXIT_USAGE = 2, EXIT_ROBOT = 3 };
+
+enum { LIMITS_WARN, LIMITS_ERROR, LIMITS_IGNORE };
+
+typedef struct {
+    const char *verb, *robot;
+    int format;             /* -1 until chosen */
+    int deg, all, tool_axes, christoffel, rigid, unbuffered, keep_going, limits;
+    double tol;
+    int task;               /* 0 = the robot file's */
+    char **values;
+    int nvalues;
+} options;
+
+typedef struct ctx ctx;
+typedef int (*verb_fn)(ctx *c, const double *rec, dh_item *items);
+
+typedef struct {
+    const char *name;
+    int groups;             /* n-vectors per record: q | q qd | q qd qdd */
+    verb_fn eval;           /* fills items, returns how many; < 0 on a failed record */
+    const char *summary;
+} verb;
+
+struct ctx {
+    const dh_model *m;
+    const options *o;
+    dh_kin *k;
+    dh_rank *r;
+    double *J;              /* (6 x nq) */
+    double *T;              /* (16 x (nlink + 1)) */
+    char task_name[24];
+    char err[256];          /* why a record failed */
+};
+
+static const char *prog = "dhsolve";
+
+static void die(int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "%s: ", prog);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    exit(status);
+}
+
+static void usage_error(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "%s: ", prog);
+    vfprintf(stderr, fmt, ap);
+    fprintf(stderr, "\nTry '%s --help' for more information.\n", prog);
+    va_end(ap);
+    exit(EXIT_USAGE);
+}
+
+/* ---- verbs ---- */
+
+static int eval_fk(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    int n = 0;
+    if (c->o->all) {
+        for (int i = 0; i < c->m->nlink; i++) dhu_frame_to44(&c->k->frame[i], c->T + 16 * i);
+        it[n++] = (dh_item){ .key = "frames", .kind = DH_ITEM_MATRICES, .rows = c->m->nlink, .v = c->T };
+    }
+    double *T = c->T + 16 * c->m->nlink;
+    dhu_frame_to44(&c->k->tool, T);
+    it[n++] = (dh_item){ .key = "T", .kind = DH_ITEM_MATRIX, .rows = 4, .cols = 4, .v = T };
+    return n;
+}
+
+static int eval_jac(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
+    it[0] = (dh_item){ .key = "J", .kind = DH_ITEM_MATRIX, .rows = 6, .cols = c->m->nq, .v = c->J };
+    return 1;
+}
+
+static int eval_rank(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
+    int task = c->o->task ? c->o->task : c->m->task;
+    dh_rank *r = c->r;
+    if (dh_rank_eval(c->J, task, c->o->tol, r)) {
+        snprintf(c->err, sizeof c->err, "the Jacobian is not finite at this configuration");
+        return -1;
+    }
+    int n = 0;
+    it[n++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
+    it[n++] = (dh_item){ .key = "full", .kind = DH_ITEM_INT, .i = r->full };
+    it[n++] = (dh_item){ .key = "singular", .kind = DH_ITEM_BOOL, .i = r->singular };
+    it[n++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
+    it[n++] = (dh_item){ .key = "condition", .kind = DH_ITEM_NUMBER, .x = r->condition };
+    it[n++] = (dh_item){ .key = "sigma", .kind = DH_ITEM_VECTOR, .cols = r->k, .v = r->sigma };
+    it[n++] = (dh_item){ .key = "lost", .kind = DH_ITEM_LIST, .rows = r->nlost, .cols = r->m, .v = r->lost };
+    it[n++] = (dh_item){ .key = "null", .kind = DH_ITEM_LIST, .rows = r->nnull, .cols = c->m->nq, .v = r->null };
+    it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
+    return n;
+}
+
+static const verb verbs[] = {
+    { "info", 0, NULL, "the model as compiled: DH table, joints, chains, limits, configurations" },
+    { "fk", 1, eval_fk, "tool pose T (4x4); --all adds every link frame" },
+    { "jac", 1, eval_jac, "geometric Jacobian (6 x n) at the tool origin" },
+    { "rank", 1, eval_rank, "singular values, rank, manipulability, lost directions, null motions" },
+};
+
+static const verb *find_verb(const char *name)
+{
+    for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
+        if (strcmp(verbs[i].name, name) == 0) return &verbs[i];
+    return NULL;
+}
+
+/* ---- info ---- */
+
+static void fmt_num(double x, char *b) { dhio_format(x, b); }
+
+/* the joint expression of a link as the file would write it, constants in file units */
+static void link_expr(const dh_model *m, int i, double c0, double unit, char *out, size_t size)
+{
+    size_t n = 0;
+    out[0] = 0;
+    for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
+        double a = m->term_coef[t];
+        char b[40];
+        const char *sign = a < 0 ? (n ? " - " : "-") : (n ? " + " : "");
+        double aa = fabs(a);
+        if (aa == 1) snprintf(out + n, size - n, "%sq%d", sign, m->term_q[t] + 1);
+        else { fmt_num(aa, b); snprintf(out + n, size - n, "%s%s*q%d", sign, b, m->term_q[t] + 1); }
+        n = strlen(out);
+    }
+    double c = c0 / unit;
+    if (c != 0 || n == 0) {
+        char b[40];
+        fmt_num(fabs(c), b);
+        if (n) snprintf(out + n, size - n, " %s %s", c < 0 ? "-" : "+", b);
+        else snprintf(out + n, size - n, "%s%s", c < 0 ? "-" : "", b);
+    }
+}
+
+static void print_info_text(const dh_model *m, FILE *f)
+{
+    static const char *type_name[3] = { "fixed", "revolute", "prismatic" };
+    double u = m->angles_deg ? M_PI / 180 : 1;
+    char b[64], task[24];
+    fprintf(f, "robot       %s\n", m->name);
+    fprintf(f, "convention  %s\n", m->convention == DH_STANDARD ? "standard" : "modified");
+    fprintf(f, "angles      %s\n", m->angles_deg ? "deg" : "rad");
+    fprintf(f, "coordinates %d\n", m->nq);
+    fprintf(f, "links       %d\n", m->nlink);
+    fprintf(f, "gravity    ");
+    for (int i = 0; i < 3; i++) { fmt_num(m->gravity[i], b); fprintf(f, " %s", b); }
+    fputc('\n', f);
+    dh_task_name(m->task, task);
+    fprintf(f, "task        %s\n", task);
+    fprintf(f, "tool        %s (end of chain %s)\n", m->tool_name, m->chain_name[m->tool_chain]);
+    fprintf(f, "dynamics    %s\n", m->has_dynamics ? (m->has_drive_data ? "bodies and drives" : "bodies") : "none");
+    fprintf(f, "\n%-5s %-6s %-9s %-16s %-12s %-10s %-16s\n", "link", "chain", "type", "d", "a", "alpha", "theta");
+    for (int i = 0; i < m->nlink; i++) {
+        char d[128], th[128], a[40], al[40];
+        link_expr(m, i, m->link_d0[i], 1, d, sizeof d);
+        link_expr(m, i, m->link_theta0[i], u, th, sizeof th);
+        if (m->link_type[i] != DH_PRISMATIC) { fmt_num(m->link_d0[i], d); }
+        if (m->link_type[i] != DH_REVOLUTE) { fmt_num(m->link_theta0[i] / u, th); }
+        fmt_num(m->link_a[i], a);
+        fmt_num(m->link_alpha[i] / u, al);
+        fprintf(f, "%-5d %-6s %-9s %-16s %-12s %-10s %-16s\n", i + 1, m->chain_name[m->link_chain[i]],
+                type_name[m->link_type[i]], d, a, al, th);
+    }
+    fprintf(f, "\n%-5s %-9s %-12s %-12s\n", "coord", "type", "lo", "hi");
+    for (int q = 0; q < m->nq; q++) {
+        double uq = m->q_revolute[q] ? u : 1;
+        char lo[40] = "-", hi[40] = "-";
+        if (m->has_limit[q]) { fmt_num(m->q_lo[q] / uq, lo); fmt_num(m->q_hi[q] / uq, hi); }
+        fprintf(f, "q%-4d %-9s %-12s %-12s\n", q + 1, m->q_revolute[q] ? "revolute" : "prismatic", lo, hi);
+    }
+    if (m->nconfig) fprintf(f, "\nconfigurations (%s)\n", m->angles_deg ? "deg, m" : "rad, m");
+    for (int c = 0; c < m->nconfig; c++) {
+        fprintf(f, "  %-10s", m->config_name[c]);
+        for (int q = 0; q < m->nq; q++) {
+            fmt_num(m->config_q[c * m->nq + q] / (m->q_revolute[q] ? u : 1), b);
+            fprintf(f, " %s", b);
+        }
+        fputc('\n', f);
+    }
+    if (m->has_dynamics) {
+        fprintf(f, "\n%-5s %-10s %-30s\n", "body", "mass", "com");
+        for (int i = 0; i < m->nlink; i++) {
+            if (!m->has_body[i]) continue;
+            fmt_num(m->mass[i], b);
+            fprintf(f, "%-5d %-10s", i + 1, b);
+            for (int k = 0; k < 3; k++) { fmt_num(m->com[3 * i + k], b); fprintf(f, " %s", b); }
+            fputc('\n', f);
+        }
+    }
+    if (m->source[0]) fprintf(f, "\nsource\n  %s\n", m->source);
+    if (m->notes[0]) fprintf(f, "\nnotes\n  %s\n", m->notes);
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
+        else if (c == '\n') fputs("\\n", f);
+        else if (c < 0x20) fprintf(f, "\\u%04x", c);
+        else fputc(c, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double x)
+{
+    char b[40];
+    if (!isfinite(x)) { fputs("null", f); return; }
+    fmt_num(x, b);
+    fputs(b, f);
+}
+
+static void print_info_json(const dh_model *m, FILE *f)
+{
+    static const char *type_name[3] = { "fixed", "revolute", "prismatic" };
+    char task[24];
+    dh_task_name(m->task, task);
+    fputs("{\"robot\":", f); json_str(f, m->name);
+    fprintf(f, ",\"convention\":\"%s\",\"n\":%d,\"links\":[", m->convention == DH_STANDARD ? "standard" : "modified", m->nq);
+    for (int i = 0; i < m->nlink; i++) {
+        fprintf(f, "%s{\"chain\":", i ? "," : "");
+        json_str(f, m->chain_name[m->link_chain[i]]);
+        fprintf(f, ",\"type\":\"%s\",\"d\":", type_name[m->link_type[i]]);
+        json_num(f, m->link_d0[i]);
+        fputs(",\"a\":", f); json_num(f, m->link_a[i]);
+        fputs(",\"alpha\":", f); json_num(f, m->link_alpha[i]);
+        fputs(",\"theta\":", f); json_num(f, m->link_theta0[i]);
+        fputs(",\"coupling\":{", f);
+        for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
+            fprintf(f, "%s\"q%d\":", t > m->term_first[i] ? "," : "", m->term_q[t] + 1);
+            json_num(f, m->term_coef[t]);
+        }
+        fputs("}", f);
+        if (m->has_body[i]) {
+            fputs(",\"mass\":", f); json_num(f, m->mass[i]);
+            fputs(",\"com\":[", f);
+            for (int k = 0; k < 3; k++) { if (k) fputc(',', f); json_num(f, m->com[3 * i + k]); }
+            fputs("]", f);
+        }
+        fputs("}", f);
+    }
+    fputs("],\"chains\":[", f);
+    for (int c = 0; c < m->nchain; c++) {
+        fprintf(f, "%s{\"name\":", c ? "," : "");
+        json_str(f, m->chain_name[c]);
+        fprintf(f, ",\"first\":%d,\"last\":%d}", m->chain_first[c] + 1, m->chain_first[c + 1]);
+    }
+    fputs("],\"tool\":", f); json_str(f, m->tool_name);
+    fprintf(f, ",\"task\":\"%s\",\"gravity\":[", task);
+    for (int k = 0; k < 3; k++) { if (k) fputc(',', f); json_num(f, m->gravity[k]); }
+    fputs("],\"limits\":[", f);
+    for (int q = 0; q < m->nq; q++) {
+        if (q) fputc(',', f);
+        if (!m->has_limit[q]) { fputs("null", f); continue; }
+        fputc('[', f); json_num(f, m->q_lo[q]); fputc(',', f); json_num(f, m->q_hi[q]); fputc(']', f);
+    }
+    fputs("],\"configs\":{", f);
+    for (int c = 0; c < m->nconfig; c++) {
+        if (c) fputc(',', f);
+        json_str(f, m->config_name[c]);
+        fputs(":[", f);
+        for (int q = 0; q < m->nq; q++) { if (q) fputc(',', f); json_num(f, m->config_q[c * m->nq + q]); }
+        fputs("]", f);
+    }
+    fprintf(f, "},\"dynamics\":%s,\"drives\":%s,\"source\":", m->has_dynamics ? "true" : "false",
+            m->has_drive_data ? "true" : "false");
+    json_str(f, m->source);
+    fputs(",\"notes\":", f);
+    json_str(f, m->notes);
+    fputs("}\n", f);
+}
+
+/* ---- options ---- */
+
+static void help(void)
+{
+    printf("usage: %s VERB ROBOT [VALUES...] [options]\n\n", prog);
+    puts("Kinematics and dynamics of robot arms given by Denavit-Hartenberg tables.\n"
+         "VALUES on the command line give one record; without them records are read\n"
+         "from stdin, one a line. A value may be a named configuration of ROBOT.\n\nverbs:");
+    for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
+        printf("  %-6s %s\n", verbs[i].name, verbs[i].summary);
+    puts("\noptions:\n"
+         "  -f, --format FMT   pretty, plain, csv or json (pretty on a terminal, else plain)\n"
+         "      --deg          revolute joint values (and rates) in degrees\n"
+         "      --all          fk: every link frame, then the tool\n"
+         "      --frame F      jac, rank: 'base' (default) or 'tool' axes\n"
+         "      --tol X        rank: relative singular value tolerance (default 1e-10)\n"
+         "      --task ROWS    rank: task rows, e.g. 'x,y' or 'x,y,z,rx,ry,rz'\n"
+         "      --limits MODE  values outside the file's limits: warn (default), error, ignore\n"
+         "      --keep-going   report a bad record and go on (exit status 1 at the end)\n"
+         "      --unbuffered   flush every record\n"
+         "  -h, --help         this help\n"
+         "      --version      version\n\n"
+         "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file.\n"
+         "See dhsolve(1) and dhsolve(5).");
+}
+
+static int looks_numeric(const char *s)
+{
+    return s[0] == '-' && (s[1] == '.' || (s[1] >= '0' && s[1] <= '9'));
+}
+
+static const char *opt_value(int argc, char **argv, int *i, const char *name, const char *eq)
+{
+    if (eq) return eq + 1;
+    if (*i + 1 >= argc) usage_error("option '%s' needs a value", name);
+    return argv[++*i];
+}
+
+static void parse_options(int argc, char **argv, options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->format = -1;
+    o->tol = DH_RANK_TOL;
+    o->values = calloc((size_t)argc, sizeof *o->values);
+    if (!o->values) die(EXIT_USAGE, "out of memory");
+    int positional = 0, dashdash = 0;
+    for (int i = 1; i < argc; i++) {
+        char *a = argv[i];
+        if (dashdash || a[0] != '-' || a[1] == 0 || looks_numeric(a)) {
+            if (positional == 0) o->verb = a;
+            else if (positional == 1) o->robot = a;
+            else o->values[o->nvalues++] = a;
+            positional++;
+            continue;
+        }
+        if (strcmp(a, "--") == 0) { dashdash = 1; continue; }
+        const char *eq = strchr(a, '=');
+        size_t nl = eq ? (size_t)(eq - a) : strlen(a);
+        char name[32];
+        snprintf(name, sizeof name, "%.*s", (int)(nl < 31 ? nl : 31), a);
+#define IS(s) (strcmp(name, s) == 0)
+#define FLAG(s, field) else if (IS(s)) { if (eq) usage_error("option '%s' takes no value", s); o->field = 1; }
+        if (IS("-h") || IS("--help")) { help(); exit(fflush(stdout) ? EXIT_USAGE : 0); }
+        else if (IS("--version")) { printf("dhsolve %s\n", DHSOLVE_VERSION); exit(fflush(stdout) ? EXIT_USAGE : 0); }
+        else if (IS("-f") || IS("--format")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!strcmp(v, "pretty")) o->format = DH_PRETTY;
+            else if (!strcmp(v, "plain")) o->format = DH_PLAIN;
+            else if (!strcmp(v, "csv")) o->format = DH_CSV;
+            else if (!strcmp(v, "json")) o->format = DH_JSON;
+            else usage_error("unknown format '%s' (pretty, plain, csv, json)", v);
+        }
+        FLAG("--deg", deg)
+        FLAG("--all", all)
+        FLAG("--christoffel", christoffel)
+        FLAG("--rigid", rigid)
+        FLAG("--unbuffered", unbuffered)
+        FLAG("--keep-going", keep_going)
+        else if (IS("--frame")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!strcmp(v, "tool")) o->tool_axes = 1;
+            else if (!strcmp(v, "base")) o->tool_axes = 0;
+            else usage_error("--frame must be 'base' or 'tool', not '%s'", v);
+        }
+        else if (IS("--tol")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            int range = 0;
+            size_t used = dhio_parse(v, v + strlen(v), &o->tol, &range);
+            if (!used || used != strlen(v) || range || !(o->tol > 0) || o->tol >= 1)
+                usage_error("--tol needs a number in (0, 1), not '%s'", v);
+        }
+        else if (IS("--task")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            o->task = dh_task_parse(v);
+            if (o->task < 0) usage_error("bad --task '%s' (rows x y z rx ry rz, e.g. 'x,y')", v);
+        }
+        else if (IS("--limits")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!strcmp(v, "warn")) o->limits = LIMITS_WARN;
+            else if (!strcmp(v, "error")) o->limits = LIMITS_ERROR;
+            else if (!strcmp(v, "ignore")) o->limits = LIMITS_IGNORE;
+            else usage_error("--limits must be warn, error or ignore, not '%s'", v);
+        }
+        else usage_error("unknown option '%s'", a);
+#undef FLAG
+#undef IS
+    }
+}
+
+/* options that make no sense for the verb are errors, not silently ignored */
+static void check_options(const options *o, const verb *v)
+{
+    const char *n = v->name;
+    int kin = !strcmp(n, "jac") || !strcmp(n, "rank");
+    if (o->all && strcmp(n, "fk")) usage_error("--all applies to fk only");
+    if (o->tool_axes && !kin) usage_error("--frame applies to jac and rank only");
+    if ((o->task || o->tol != DH_RANK_TOL) && strcmp(n, "rank")) usage_error("--task and --tol apply to rank only");
+    if (o->christoffel && strcmp(n, "dyn")) usage_error("--christoffel applies to dyn only");
+    if (!strcmp(n, "info") && o->nvalues) usage_error("info takes no values");
+}
+
+/* ---- robot file ---- */
+
+static dh_model *load_robot(const char *path, int print_warnings)
+{
+    char warn[4096];
+    dh_diag d;
+    dh_model *m = dh_load(path, &d, warn, sizeof warn);
+    /* a bare name finds a shipped robot: $DHSOLVE_ROBOTS, then the installed ones */
+    if (!m && d.line == 0 && !strchr(path, '/')) {
+        const char *dirs[2] = { getenv("DHSOLVE_ROBOTS"), DHSOLVE_ROBOTDIR };
+        for (int i = 0; i < 2 && !m; i++) {
+            if (!dirs[i] || !dirs[i][0]) continue;
+            char p[1024];
+            dh_diag d2;
+            snprintf(p, sizeof p, "%s/%s%s", dirs[i], path, strstr(path, ".dh") ? "" : ".dh");
+            m = dh_load(p, &d2, warn, sizeof warn);
+            if (m || d2.line) d = d2;
+        }
+    }
+    if (!m) {
+        if (d.line == 0) die(EXIT_USAGE, "%s: %s", d.file, d.msg);
+        fprintf(stderr, "%s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);
+        exit(EXIT_ROBOT);
+    }
+    if (print_warnings) fputs(warn, stderr);
+    return m;
+}
+
+/* ---- the stream ---- */
+
+static void write_failed(void)
+{
+    die(EXIT_USAGE, "write error: %s", strerror(errno));
+}
+
+/* returns 0, or 1 when the record failed (message printed) */
+static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
+{
+    const dh_model *m = c->m;
+    if (c->o->limits != LIMITS_IGNORE)
+        for (int q = 0; q < m->nq; q++) {
+            if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
+            double u = (m->q_revolute[q] && c->o->deg) ? 180 / M_PI : 1;
+            char x[40], lo[40], hi[40];
+            fmt_num(rec[q] * u, x); fmt_num(m->q_lo[q] * u, lo); fmt_num(m->q_hi[q] * u, hi);
+            if (c->o->limits == LIMITS_ERROR) {
+                fprintf(stderr, "%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+                return 1;
+            }
+            fprintf(stderr, "%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+        }
+    dh_item items[16];
+    int n = v->eval(c, rec, items);
+    if (n < 0) {
+        fprintf(stderr, "%s: %s\n", where, c->err);
+        return 1;
+    }
+    if (dh_out_record(out, items, n)) write_failed();
+    if (c->o->unbuffered && fflush(stdout)) write_failed();
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    /* a reader that leaves (dhsolve ... | head -1) ends us quietly, as it does cat */
+    signal(SIGPIPE, SIG_DFL);
+    options o;
+    parse_options(argc, argv, &o);
+    if (!o.verb) usage_error("missing VERB");
+    const verb *v = find_verb(o.verb);
+    if (!v) usage_error("unknown verb '%s'", o.verb);
+    if (!o.robot) usage_error("%s: missing ROBOT file", v->name);
+    check_options(&o, v);
+    if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
+
+    static char obuf[1 << 16];
+    setvbuf(stdout, obuf, _IOFBF, sizeof obuf);
+
+    dh_model *m = load_robot(o.robot, v->eval == NULL);
+    if (!v->eval) {
+        if (o.format == DH_JSON) print_info_json(m, stdout);
+        else print_info_text(m, stdout);
+        if (fflush(stdout) || ferror(stdout)) write_failed();
+        dh_free(m);
+        free(o.values);
+        return 0;
+    }
+
+    /* workspace, allocated once for the whole stream */
+    ctx c = { .m = m, .o = &o };
+    int nrec = v->groups * m->nq;
+    c.k = dh_kin_alloc(m);
+    c.r = dh_rank_alloc(m->nq);
+    c.J = calloc((size_t)6 * m->nq, sizeof *c.J);
+    c.T = calloc((size_t)16 * (m->nlink + 1), sizeof *c.T);
+    double *rec = calloc((size_t)nrec + 1, sizeof *rec);
+    unsigned char *deg = calloc((size_t)nrec + 1, 1);
+    if (!c.k || !c.r || !c.J || !c.T || !rec || !deg) die(EXIT_USAGE, "out of memory");
+    dh_task_name(o.task ? o.task : m->task, c.task_name);
+    /* --deg converts revolute positions, rates and accelerations; torques stay */
+    int ndeg = !strcmp(v->name, "fd") ? 2 : v->groups;
+    for (int g = 0; g < ndeg && o.deg; g++)
+        for (int q = 0; q < m->nq; q++) deg[g * m->nq + q] = (unsigned char)m->q_revolute[q];
+
+    dh_out out;
+    dh_out_init(&out, stdout, o.format);
+    int status = 0;
+    char msg[256];
+    if (o.nvalues) {
+        /* one record from the command line */
+        char line[4096];
+        size_t len = 0;
+        line[0] = 0;
+        for (int i = 0; i < o.nvalues && len < sizeof line - 2; i++)
+            len += (size_t)snprintf(line + len, sizeof line - len, "%s%s", i ? " " : "", o.values[i]);
+        int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
+        if (got < 0) die(EXIT_RECORD, "command line: %s", msg);
+        if (got != nrec) die(EXIT_RECORD, "command line: expected %d values, got %d", nrec, got);
+        status = run_record(&c, v, &out, rec, "command line");
+    } else {
+        dh_reader rd;
+        if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_USAGE, "out of memory");
+        char where[64];
+        for (;;) {
+            const char *line;
+            size_t len;
+            int r = dh_read_line(&rd, &line, &len);
+            if (r == DH_READ_EOF) break;
+            snprintf(where, sizeof where, "<stdin>:%ld", rd.line);
+            int bad = 0;
+            if (r == DH_READ_ERROR) die(EXIT_USAGE, "<stdin>: read error: %s", strerror(errno));
+            if (r == DH_READ_TOOLONG) {
+                fprintf(stderr, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
+                bad = 1;
+            } else {
+                int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
+                if (blank) continue;
+                if (got < 0) { fprintf(stderr, "%s: %s\n", where, msg); bad = 1; }
+                else if (got != nrec) {
+                    fprintf(stderr, "%s: expected %d values, got %d\n", where, nrec, got);
+                    bad = 1;
+                } else bad = run_record(&c, v, &out, rec, where);
+            }
+            if (bad) {
+                status = EXIT_RECORD;
+                if (!o.keep_going) break;
+            }
+        }
+        dh_reader_free(&rd);
+    }
+    if (fflush(stdout) || ferror(stdout)) write_failed();
+    dh_out_free(&out);
+    dh_kin_free(c.k);
+    dh_rank_free(c.r);
+    free(c.J); free(c.T); free(rec); free(deg); free(o.values);
+    dh_free(m);
+    return status;
+}

@@ -1,0 +1,20 @@
+/* numio.h - locale-independent number parsing and shortest round-trip formatting. */
+#ifndef DH_NUMIO_H
+#define DH_NUMIO_H
+#include <stddef.h>
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* parse a double from [s, end); returns chars consumed, 0 when no number.
+ * *range is set to 1 when the value overflows (1e400) or underflows to 0 from non-zero. */
+size_t dhio_parse(const char *s, const char *end, double *out, int *range);
+
+/* shortest decimal that reads back to x; NaN -> "nan", inf -> "inf"/"-inf".
+ * writes at most 32 chars plus NUL; returns length */
+int dhio_format(double x, char *buf);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,256 @@
+/* out.c - the four output formats. */
+#include "out.h"
+#include "numio.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void dh_out_init(dh_out *o, FILE *f, int format)
+{
+    memset(o, 0, sizeof *o);
+    o->f = f;
+    o->format = format;
+}
+
+void dh_out_free(dh_out *o)
+{
+    free(o->buf);
+    o->buf = NULL;
+}
+
+static int reserve(dh_out *o, size_t more)
+{
+    if (o->len + more + 1 <= o->cap) return 0;
+    size_t cap = o->cap ? o->cap : 4096;
+    while (cap < o->len + more + 1) cap *= 2;
+    char *p = realloc(o->buf, cap);
+    if (!p) return -1;
+    o->buf = p;
+    o->cap = cap;
+    return 0;
+}
+
+static int put(dh_out *o, const char *s, size_t n)
+{
+    if (reserve(o, n)) return -1;
+    memcpy(o->buf + o->len, s, n);
+    o->len += n;
+    o->buf[o->len] = 0;
+    return 0;
+}
+
+static int puts_(dh_out *o, const char *s) { return put(o, s, strlen(s)); }
+
+int dh_out_text(dh_out *o, const char *s) { return puts_(o, s); }
+
+static int num(dh_out *o, double x)
+{
+    char b[40];
+    int n;
+    if (o->format == DH_JSON && !isfinite(x)) { memcpy(b, "null", 5); n = 4; }
+    else n = dhio_format(x, b);
+    return put(o, b, (size_t)n);
+}
+
+static int json_string(dh_out *o, const char *s)
+{
+    if (put(o, "\"", 1)) return -1;
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        char e[8];
+        if (c == '"' || c == '\\') { e[0] = '\\'; e[1] = (char)c; e[2] = 0; }
+        else if (c == '\n') strcpy(e, "\\n");
+        else if (c == '\t') strcpy(e, "\\t");
+        else if (c < 0x20) snprintf(e, sizeof e, "\\u%04x", c);
+        else { e[0] = (char)c; e[1] = 0; }
+        if (puts_(o, e)) return -1;
+    }
+    return put(o, "\"", 1);
+}
+
+/* numbers of an item in plain/csv order; count only when v is NULL */
+static int flat_count(const dh_item *it)
+{
+    switch (it->kind) {
+    case DH_ITEM_MATRIX: return it->rows * it->cols;
+    case DH_ITEM_VECTOR: return it->cols;
+    case DH_ITEM_MATRICES: return it->rows * 16;
+    case DH_ITEM_CUBE: return it->rows * it->rows * it->rows;
+    case DH_ITEM_NUMBER: case DH_ITEM_INT: case DH_ITEM_BOOL: return 1;
+    default: return 0;
+    }
+}
+
+static int scalar(dh_out *o, const dh_item *it)
+{
+    char b[32];
+    if (it->kind == DH_ITEM_NUMBER) return num(o, it->x);
+    if (it->kind == DH_ITEM_INT) { snprintf(b, sizeof b, "%ld", it->i); return puts_(o, b); }
+    if (o->format == DH_JSON || o->format == DH_PRETTY) return puts_(o, it->i ? "true" : "false");
+    return puts_(o, it->i ? "1" : "0");
+}
+
+static int flat_values(dh_out *o, const dh_item *it, const char *sep, int *first)
+{
+    int n = flat_count(it);
+    for (int k = 0; k < n; k++) {
+        if (!*first && puts_(o, sep)) return -1;
+        *first = 0;
+        if (it->kind >= DH_ITEM_NUMBER) { if (scalar(o, it)) return -1; }
+        else if (num(o, it->v[k])) return -1;
+    }
+    return 0;
+}
+
+static int csv_header(dh_out *o, const dh_item *items, int n)
+{
+    int first = 1;
+    char b[96];
+    for (int i = 0; i < n; i++) {
+        const dh_item *it = &items[i];
+        int c = flat_count(it);
+        for (int k = 0; k < c; k++) {
+            switch (it->kind) {
+            case DH_ITEM_MATRIX: snprintf(b, sizeof b, "%s%d_%d", it->key, k / it->cols + 1, k % it->cols + 1); break;
+            case DH_ITEM_VECTOR: snprintf(b, sizeof b, "%s%d", it->key, k + 1); break;
+            case DH_ITEM_MATRICES: snprintf(b, sizeof b, "%s%d_%d%d", it->key, k / 16 + 1, k % 16 / 4 + 1, k % 4 + 1); break;
+            case DH_ITEM_CUBE: { int r = it->rows; snprintf(b, sizeof b, "%s%d_%d_%d", it->key, k / (r * r), k / r % r, k % r); break; }
+            default: snprintf(b, sizeof b, "%s", it->key);
+            }
+            /* 4 x 4 and small matrices read better as T11 than T1_1 */
+            if (it->kind == DH_ITEM_MATRIX && it->rows < 10 && it->cols < 10)
+                snprintf(b, sizeof b, "%s%d%d", it->key, k / it->cols + 1, k % it->cols + 1);
+            if ((!first && puts_(o, ",")) || puts_(o, b)) return -1;
+            first = 0;
+        }
+    }
+    return puts_(o, "\n");
+}
+
+static int json_rows(dh_out *o, const double *v, int rows, int cols)
+{
+    if (puts_(o, "[")) return -1;
+    for (int r = 0; r < rows; r++) {
+        if ((r && puts_(o, ",")) || puts_(o, "[")) return -1;
+        for (int c = 0; c < cols; c++)
+            if ((c && puts_(o, ",")) || num(o, v[r * cols + c])) return -1;
+        if (puts_(o, "]")) return -1;
+    }
+    return puts_(o, "]");
+}
+
+static int json_item(dh_out *o, const dh_item *it)
+{
+    if (json_string(o, it->key) || puts_(o, ":")) return -1;
+    switch (it->kind) {
+    case DH_ITEM_MATRIX: return json_rows(o, it->v, it->rows, it->cols);
+    case DH_ITEM_LIST: return json_rows(o, it->v, it->rows, it->cols);
+    case DH_ITEM_VECTOR:
+        if (puts_(o, "[")) return -1;
+        for (int c = 0; c < it->cols; c++) if ((c && puts_(o, ",")) || num(o, it->v[c])) return -1;
+        return puts_(o, "]");
+    case DH_ITEM_MATRICES:
+        if (puts_(o, "[")) return -1;
+        for (int k = 0; k < it->rows; k++)
+            if ((k && puts_(o, ",")) || json_rows(o, it->v + 16 * k, 4, 4)) return -1;
+        return puts_(o, "]");
+    case DH_ITEM_CUBE: {
+        int n = it->rows;
+        if (puts_(o, "[")) return -1;
+        for (int i = 0; i < n; i++)
+            if ((i && puts_(o, ",")) || json_rows(o, it->v + (size_t)i * n * n, n, n)) return -1;
+        return puts_(o, "]");
+    }
+    case DH_ITEM_STRING: return json_string(o, it->s);
+    default: return scalar(o, it);
+    }
+}
+
+/* pretty: a label line, then matrices with right-aligned columns */
+static int pretty_rows(dh_out *o, const double *v, int rows, int cols, const char *indent)
+{
+    int w = 1;
+    char b[40];
+    for (int k = 0; k < rows * cols; k++) { int n = dhio_format(v[k], b); if (n > w) w = n; }
+    for (int r = 0; r < rows; r++) {
+        if (puts_(o, indent)) return -1;
+        for (int c = 0; c < cols; c++) {
+            int n = dhio_format(v[r * cols + c], b);
+            for (int s = n; s < w + (c ? 2 : 0); s++) if (puts_(o, " ")) return -1;
+            if (put(o, b, (size_t)n)) return -1;
+        }
+        if (puts_(o, "\n")) return -1;
+    }
+    return 0;
+}
+
+static int pretty_item(dh_out *o, const dh_item *it)
+{
+    char b[160];
+    switch (it->kind) {
+    case DH_ITEM_MATRIX:
+        snprintf(b, sizeof b, "%s =\n", it->key);
+        return puts_(o, b) || pretty_rows(o, it->v, it->rows, it->cols, "  ");
+    case DH_ITEM_VECTOR:
+        snprintf(b, sizeof b, "%s = ", it->key);
+        return puts_(o, b) || pretty_rows(o, it->v, 1, it->cols, "");
+    case DH_ITEM_LIST:
+        if (it->rows == 0) { snprintf(b, sizeof b, "%s = none\n", it->key); return puts_(o, b); }
+        snprintf(b, sizeof b, "%s =\n", it->key);
+        return puts_(o, b) || pretty_rows(o, it->v, it->rows, it->cols, "  ");
+    case DH_ITEM_MATRICES:
+        for (int k = 0; k < it->rows; k++) {
+            snprintf(b, sizeof b, "%s%d =\n", it->key, k + 1);
+            if (puts_(o, b) || pretty_rows(o, it->v + 16 * k, 4, 4, "  ")) return -1;
+        }
+        return 0;
+    case DH_ITEM_CUBE:
+        for (int i = 0; i < it->rows; i++) {
+            snprintf(b, sizeof b, "%s[%d] =\n", it->key, i);
+            int n = it->rows;
+            if (puts_(o, b) || pretty_rows(o, it->v + (size_t)i * n * n, n, n, "  ")) return -1;
+        }
+        return 0;
+    case DH_ITEM_STRING:
+        snprintf(b, sizeof b, "%s = %s\n", it->key, it->s);
+        return puts_(o, b);
+    default:
+        snprintf(b, sizeof b, "%s = ", it->key);
+        return puts_(o, b) || scalar(o, it) || puts_(o, "\n");
+    }
+}
+
+int dh_out_flush_record(dh_out *o)
+{
+    if (o->len && fwrite(o->buf, 1, o->len, o->f) != o->len) { o->len = 0; return -1; }
+    o->len = 0;
+    return ferror(o->f) ? -1 : 0;
+}
+
+int dh_out_record(dh_out *o, const dh_item *items, int n)
+{
+    int first = 1, r = 0;
+    switch (o->format) {
+    case DH_PLAIN:
+    case DH_CSV:
+        if (o->format == DH_CSV && !o->header_done) {
+            if (csv_header(o, items, n)) return -1;
+            o->header_done = 1;
+        }
+        for (int i = 0; i < n && !r; i++) r = flat_values(o, &items[i], o->format == DH_CSV ? "," : " ", &first);
+        r = r || puts_(o, "\n");
+        break;
+    case DH_JSON:
+        r = puts_(o, "{");
+        for (int i = 0; i < n && !r; i++) r = (i && puts_(o, ",")) || json_item(o, &items[i]);
+        r = r || puts_(o, "}\n");
+        break;
+    default:
+        for (int i = 0; i < n && !r; i++) r = pretty_item(o, &items[i]);
+        r = r || puts_(o, "\n");
+    }
+    if (r) { o->len = 0; errno = ENOMEM; return -1; }
+    return dh_out_flush_record(o);
+}
