@@ -23,41 +23,7 @@
 #define DHSOLVE_ROBOTDIR "/usr/local/share/dhsolve/robots"
 #endif
 
-/* exit status, as dhsolve(1) documents it */
-enum { EXIT_RECORD = 1, EXIT_USAGE = 2, EXIT_ROBOT = 3 };
-
-enum { LIMITS_WARN, LIMITS_ERROR, LIMITS_IGNORE };
-
-typedef struct {
-    const char *verb, *robot;
-    int format;             /* -1 until chosen */
-    int deg, all, tool_axes, christoffel, rigid, unbuffered, keep_going, limits;
-    double tol;
-    int task;               /* 0 = the robot file's */
-    char **values;
-    int nvalues;
-} options;
-
-typedef struct ctx ctx;
-typedef int (*verb_fn)(ctx *c, const double *rec, dh_item *items);
-
-typedef struct {
-    const char *name;
-    int groups;             /* n-vectors per record: q | q qd | q qd qdd */
-    verb_fn eval;           /* fills items, returns how many; < 0 on a failed record */
-    const char *summary;
-} verb;
-
-struct ctx {
-    const dh_model *m;
-    const options *o;
-    dh_kin *k;
-    dh_rank *r;
-    double *J;              /* (6 x nq) */
-    double *T;              /* (16 x (nlink + 1)) */
-    char task_name[24];
-    char err[256];          /* why a record failed */
-};
+#include "cli.h"
 
 static const char *prog = "dhsolve";
 
@@ -83,64 +49,14 @@ static void usage_error(const char *fmt, ...)
     exit(EXIT_USAGE);
 }
 
-/* ---- verbs ---- */
-
-static int eval_fk(ctx *c, const double *q, dh_item *it)
-{
-    dh_fk(c->m, q, c->k);
-    int n = 0;
-    if (c->o->all) {
-        for (int i = 0; i < c->m->nlink; i++) dhu_frame_to44(&c->k->frame[i], c->T + 16 * i);
-        it[n++] = (dh_item){ .key = "frames", .kind = DH_ITEM_MATRICES, .rows = c->m->nlink, .v = c->T };
-    }
-    double *T = c->T + 16 * c->m->nlink;
-    dhu_frame_to44(&c->k->tool, T);
-    it[n++] = (dh_item){ .key = "T", .kind = DH_ITEM_MATRIX, .rows = 4, .cols = 4, .v = T };
-    return n;
-}
-
-static int eval_jac(ctx *c, const double *q, dh_item *it)
-{
-    dh_fk(c->m, q, c->k);
-    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
-    it[0] = (dh_item){ .key = "J", .kind = DH_ITEM_MATRIX, .rows = 6, .cols = c->m->nq, .v = c->J };
-    return 1;
-}
-
-static int eval_rank(ctx *c, const double *q, dh_item *it)
-{
-    dh_fk(c->m, q, c->k);
-    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
-    int task = c->o->task ? c->o->task : c->m->task;
-    dh_rank *r = c->r;
-    if (dh_rank_eval(c->J, task, c->o->tol, r)) {
-        snprintf(c->err, sizeof c->err, "the Jacobian is not finite at this configuration");
-        return -1;
-    }
-    int n = 0;
-    it[n++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
-    it[n++] = (dh_item){ .key = "full", .kind = DH_ITEM_INT, .i = r->full };
-    it[n++] = (dh_item){ .key = "singular", .kind = DH_ITEM_BOOL, .i = r->singular };
-    it[n++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
-    it[n++] = (dh_item){ .key = "condition", .kind = DH_ITEM_NUMBER, .x = r->condition };
-    it[n++] = (dh_item){ .key = "sigma", .kind = DH_ITEM_VECTOR, .cols = r->k, .v = r->sigma };
-    it[n++] = (dh_item){ .key = "lost", .kind = DH_ITEM_LIST, .rows = r->nlost, .cols = r->m, .v = r->lost };
-    it[n++] = (dh_item){ .key = "null", .kind = DH_ITEM_LIST, .rows = r->nnull, .cols = c->m->nq, .v = r->null };
-    it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
-    return n;
-}
-
-static const verb verbs[] = {
-    { "info", 0, NULL, "the model as compiled: DH table, joints, chains, limits, configurations" },
-    { "fk", 1, eval_fk, "tool pose T (4x4); --all adds every link frame" },
-    { "jac", 1, eval_jac, "geometric Jacobian (6 x n) at the tool origin" },
-    { "rank", 1, eval_rank, "singular values, rank, manipulability, lost directions, null motions" },
+static const verb *const verbs[] = {
+    &verb_info, &verb_fk, &verb_jac, &verb_rank,
 };
 
 static const verb *find_verb(const char *name)
 {
     for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
-        if (strcmp(verbs[i].name, name) == 0) return &verbs[i];
+        if (strcmp(verbs[i]->name, name) == 0) return verbs[i];
     return NULL;
 }
 
@@ -320,7 +236,7 @@ static void help(void)
          "VALUES on the command line give one record; without them records are read\n"
          "from stdin, one a line. A value may be a named configuration of ROBOT.\n\nverbs:");
     for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
-        printf("  %-6s %s\n", verbs[i].name, verbs[i].summary);
+        printf("  %-6s %s\n", verbs[i]->name, verbs[i]->summary);
     puts("\noptions:\n"
          "  -f, --format FMT   pretty, plain, csv or json (pretty on a terminal, else plain)\n"
          "      --deg          revolute joint values (and rates) in degrees\n"
@@ -467,6 +383,14 @@ static void write_failed(void)
     die(EXIT_USAGE, "write error: %s", strerror(errno));
 }
 
+/* one record to stdout; also the emit hook of run verbs */
+static int emit_record(ctx *c, const dh_item *items, int n)
+{
+    if (dh_out_record(c->emit_state, items, n)) return -1;
+    if (c->o->unbuffered && fflush(stdout)) return -1;
+    return 0;
+}
+
 /* returns 0, or 1 when the record failed (message printed) */
 static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
 {
@@ -483,14 +407,14 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
             }
             fprintf(stderr, "%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
         }
-    dh_item items[16];
+    dh_item items[DH_MAX_ITEMS];
     int n = v->eval(c, rec, items);
     if (n < 0) {
         fprintf(stderr, "%s: %s\n", where, c->err);
         return 1;
     }
-    if (dh_out_record(out, items, n)) write_failed();
-    if (c->o->unbuffered && fflush(stdout)) write_failed();
+    (void)out;
+    if (emit_record(c, items, n)) write_failed();
     return 0;
 }
 
@@ -510,8 +434,8 @@ int main(int argc, char **argv)
     static char obuf[1 << 16];
     setvbuf(stdout, obuf, _IOFBF, sizeof obuf);
 
-    dh_model *m = load_robot(o.robot, v->eval == NULL);
-    if (!v->eval) {
+    dh_model *m = load_robot(o.robot, v->eval == NULL && v->run == NULL);
+    if (!v->eval && !v->run) {
         if (o.format == DH_JSON) print_info_json(m, stdout);
         else print_info_text(m, stdout);
         if (fflush(stdout) || ferror(stdout)) write_failed();
@@ -538,9 +462,19 @@ int main(int argc, char **argv)
 
     dh_out out;
     dh_out_init(&out, stdout, o.format);
+    c.emit = emit_record;
+    c.emit_state = &out;
+    if (v->setup && v->setup(&c)) {
+        fprintf(stderr, "%s: %s\n", o.robot, c.err);
+        exit(EXIT_USAGE);
+    }
     int status = 0;
     char msg[256];
-    if (o.nvalues) {
+    if (v->run) {
+        status = v->run(&c);
+        if (status == EXIT_USAGE && errno) write_failed();
+        if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
+    } else if (o.nvalues) {
         /* one record from the command line */
         char line[4096];
         size_t len = 0;

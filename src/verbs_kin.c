@@ -1,0 +1,54 @@
+/* verbs_kin.c - fk, jac, rank: one record of q in, one record of items out. */
+#include "cli.h"
+
+#include <stdio.h>
+
+static int eval_fk(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    int n = 0;
+    if (c->o->all) {
+        for (int i = 0; i < c->m->nlink; i++) dhu_frame_to44(&c->k->frame[i], c->T + 16 * i);
+        it[n++] = (dh_item){ .key = "frames", .kind = DH_ITEM_MATRICES, .rows = c->m->nlink, .v = c->T };
+    }
+    double *T = c->T + 16 * c->m->nlink;
+    dhu_frame_to44(&c->k->tool, T);
+    it[n++] = (dh_item){ .key = "T", .kind = DH_ITEM_MATRIX, .rows = 4, .cols = 4, .v = T };
+    return n;
+}
+
+static int eval_jac(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
+    it[0] = (dh_item){ .key = "J", .kind = DH_ITEM_MATRIX, .rows = 6, .cols = c->m->nq, .v = c->J };
+    return 1;
+}
+
+static int eval_rank(ctx *c, const double *q, dh_item *it)
+{
+    dh_fk(c->m, q, c->k);
+    dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
+    int task = c->o->task ? c->o->task : c->m->task;
+    dh_rank *r = c->r;
+    if (dh_rank_eval(c->J, task, c->o->tol, r)) {
+        snprintf(c->err, sizeof c->err, "the Jacobian is not finite at this configuration");
+        return -1;
+    }
+    int n = 0;
+    it[n++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
+    it[n++] = (dh_item){ .key = "full", .kind = DH_ITEM_INT, .i = r->full };
+    it[n++] = (dh_item){ .key = "singular", .kind = DH_ITEM_BOOL, .i = r->singular };
+    it[n++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
+    it[n++] = (dh_item){ .key = "condition", .kind = DH_ITEM_NUMBER, .x = r->condition };
+    it[n++] = (dh_item){ .key = "sigma", .kind = DH_ITEM_VECTOR, .cols = r->k, .v = r->sigma };
+    it[n++] = (dh_item){ .key = "lost", .kind = DH_ITEM_LIST, .rows = r->nlost, .cols = r->m, .v = r->lost };
+    it[n++] = (dh_item){ .key = "null", .kind = DH_ITEM_LIST, .rows = r->nnull, .cols = c->m->nq, .v = r->null };
+    it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
+    return n;
+}
+
+const verb verb_info = { "info", 0, NULL, NULL, NULL, "the model as compiled: DH table, joints, chains, limits, configurations" };
+const verb verb_fk = { "fk", 1, eval_fk, NULL, NULL, "tool pose T (4x4); --all adds every link frame" };
+const verb verb_jac = { "jac", 1, eval_jac, NULL, NULL, "geometric Jacobian (6 x n) at the tool origin" };
+const verb verb_rank = { "rank", 1, eval_rank, NULL, NULL, "singular values, rank, manipulability, lost directions, null motions" };
