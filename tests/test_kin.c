@@ -1,0 +1,138 @@
+/* test_kin.c - every robot in robots/ loads, every named configuration evaluates, and
+ * the geometric Jacobian agrees with a central difference of forward kinematics. */
+#include "check.h"
+#include "kin.h"
+#include "model.h"
+
+#include <dirent.h>
+#include <stdlib.h>
+#include <string.h>
+
+static char robots[64][256];
+static int nrobots;
+
+static void list_robots(void)
+{
+    DIR *d = opendir("robots");
+    struct dirent *e;
+    while (d && (e = readdir(d)) && nrobots < 64) {
+        size_t n = strlen(e->d_name);
+        if (n > 3 && strcmp(e->d_name + n - 3, ".dh") == 0)
+            snprintf(robots[nrobots++], sizeof robots[0], "robots/%s", e->d_name);
+    }
+    if (d) closedir(d);
+}
+
+static dh_model *load(const char *path)
+{
+    dh_diag d;
+    dh_model *m = dh_load(path, &d, NULL, 0);
+    if (!m) print_error("%s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);
+    return m;
+}
+
+static void test_every_robot_loads(void **state)
+{
+    (void)state;
+    assert_true(nrobots >= 12);
+    for (int i = 0; i < nrobots; i++) {
+        dh_model *m = load(robots[i]);
+        assert_non_null(m);
+        assert_true(m->nconfig >= 1);
+        dh_kin *k = dh_kin_alloc(m);
+        for (int c = 0; c < m->nconfig; c++) {
+            dh_fk(m, m->config_q + c * m->nq, k);
+            /* the tool rotation stays orthonormal and the pose finite */
+            const double *R = k->tool.R;
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < 3; b++) {
+                    double dot = R[a] * R[b] + R[3 + a] * R[3 + b] + R[6 + a] * R[6 + b];
+                    assert_close(dot, a == b, 1e-14, 0);
+                }
+            for (int j = 0; j < 3; j++) assert_true(isfinite(k->tool.p[j]));
+        }
+        dh_kin_free(k);
+        dh_free(m);
+    }
+}
+
+/* J column j against (FK(q + h e_j) - FK(q - h e_j)) / 2h: position directly, rotation
+ * through the skew part of dR R^T */
+static void check_jacobian(const dh_model *m, const double *q0)
+{
+    int n = m->nq;
+    dh_kin *k = dh_kin_alloc(m);
+    double *J = calloc((size_t)6 * n, sizeof *J), q[DH_MAX_Q];
+    dh_fk(m, q0, k);
+    dh_jac_tool(m, k, 0, J);
+    dh_frame R0 = k->tool;
+    const double h = 1e-6;
+    for (int j = 0; j < n; j++) {
+        dh_frame fp, fm;
+        memcpy(q, q0, sizeof(double) * n);
+        q[j] += h; dh_fk(m, q, k); fp = k->tool;
+        q[j] -= 2 * h; dh_fk(m, q, k); fm = k->tool;
+        double dR[9], W[9];
+        for (int i = 0; i < 9; i++) dR[i] = (fp.R[i] - fm.R[i]) / (2 * h);
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++)
+                W[3 * a + b] = dR[3 * a] * R0.R[3 * b] + dR[3 * a + 1] * R0.R[3 * b + 1] + dR[3 * a + 2] * R0.R[3 * b + 2];
+        double fd[6] = { (fp.p[0] - fm.p[0]) / (2 * h), (fp.p[1] - fm.p[1]) / (2 * h), (fp.p[2] - fm.p[2]) / (2 * h),
+                         W[7], W[2], W[3] };
+        for (int r = 0; r < 6; r++) assert_close(J[r * n + j], fd[r], 1e-8, 1e-8);
+    }
+    free(J);
+    dh_kin_free(k);
+}
+
+static void test_jacobian_vs_central_difference(void **state)
+{
+    (void)state;
+    unsigned long long seed = 12345;
+    for (int i = 0; i < nrobots; i++) {
+        dh_model *m = load(robots[i]);
+        assert_non_null(m);
+        double q[DH_MAX_Q];
+        for (int t = 0; t < 20; t++) {
+            for (int j = 0; j < m->nq; j++) {
+                double lo = m->has_limit[j] ? m->q_lo[j] : -3, hi = m->has_limit[j] ? m->q_hi[j] : 3;
+                q[j] = lo + (hi - lo) * test_rand(&seed);
+            }
+            check_jacobian(m, q);
+        }
+        dh_free(m);
+    }
+}
+
+/* tool axes: J_tool = blockdiag(R^T, R^T) J_base */
+static void test_jacobian_tool_axes(void **state)
+{
+    (void)state;
+    dh_model *m = load("robots/ur5.dh");
+    assert_non_null(m);
+    dh_kin *k = dh_kin_alloc(m);
+    double q[6] = { 0.3, -1.2, 1, 0.4, 0.5, 0.7 }, Jb[36], Jt[36];
+    dh_fk(m, q, k);
+    dh_jac_tool(m, k, 0, Jb);
+    dh_jac_tool(m, k, 1, Jt);
+    for (int c = 0; c < 6; c++)
+        for (int h = 0; h < 6; h += 3)
+            for (int r = 0; r < 3; r++) {
+                double x = 0;
+                for (int s = 0; s < 3; s++) x += k->tool.R[3 * s + r] * Jb[(h + s) * 6 + c];
+                assert_close(Jt[(h + r) * 6 + c], x, 1e-15, 1e-14);
+            }
+    dh_kin_free(k);
+    dh_free(m);
+}
+
+int main(void)
+{
+    list_robots();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_every_robot_loads),
+        cmocka_unit_test(test_jacobian_vs_central_difference),
+        cmocka_unit_test(test_jacobian_tool_axes),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
