@@ -383,6 +383,17 @@ static void write_failed(void)
     die(EXIT_USAGE, "write error: %s", strerror(errno));
 }
 
+/* a message about one record: the records before it reach stdout first, so a reader of
+ * both streams sees them in order */
+static void record_msg(const char *fmt, ...)
+{
+    if (fflush(stdout)) write_failed();
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+}
+
 /* one record to stdout; also the emit hook of run verbs */
 static int emit_record(ctx *c, const dh_item *items, int n)
 {
@@ -402,15 +413,15 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
             char x[40], lo[40], hi[40];
             fmt_num(rec[q] * u, x); fmt_num(m->q_lo[q] * u, lo); fmt_num(m->q_hi[q] * u, hi);
             if (c->o->limits == LIMITS_ERROR) {
-                fprintf(stderr, "%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+                record_msg("%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
                 return 1;
             }
-            fprintf(stderr, "%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+            record_msg("%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
         }
     dh_item items[DH_MAX_ITEMS];
     int n = v->eval(c, rec, items);
     if (n < 0) {
-        fprintf(stderr, "%s: %s\n", where, c->err);
+        record_msg("%s: %s\n", where, c->err);
         return 1;
     }
     (void)out;
@@ -498,14 +509,14 @@ int main(int argc, char **argv)
             int bad = 0;
             if (r == DH_READ_ERROR) die(EXIT_USAGE, "<stdin>: read error: %s", strerror(errno));
             if (r == DH_READ_TOOLONG) {
-                fprintf(stderr, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
+                record_msg("%s: line longer than %d bytes\n", where, DH_LINE_MAX);
                 bad = 1;
             } else {
                 int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
                 if (blank) continue;
-                if (got < 0) { fprintf(stderr, "%s: %s\n", where, msg); bad = 1; }
+                if (got < 0) { record_msg("%s: %s\n", where, msg); bad = 1; }
                 else if (got != nrec) {
-                    fprintf(stderr, "%s: expected %d values, got %d\n", where, nrec, got);
+                    record_msg("%s: expected %d values, got %d\n", where, nrec, got);
                     bad = 1;
                 } else bad = run_record(&c, v, &out, rec, where);
             }
