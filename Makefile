@@ -39,7 +39,7 @@ TEST_CXX := $(wildcard tests/test_*.cpp)
 TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)/tests/%)
 
 DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
-            python3-venv iproute2 clang valgrind parallel man-db groff-base
+            python3-venv iproute2 clang valgrind parallel man-db groff-base jq
 
 .PHONY: all deps pydeps test check install uninstall clean
 all: $(BIN)

@@ -874,8 +874,12 @@ static dh_model *compile(spec *s)
     }
     for (int c = 0; c < s->nconfig; c++) {
         snprintf(m->config_name[c], DH_NAME_MAX, "%s", s->config[c].name);
-        for (int q = 0; q < nq; q++)
-            m->config_q[c * nq + q] = s->config[c].v[q].v.c * (m->q_revolute[q] ? u : 1);
+        for (int q = 0; q < nq; q++) {
+            double x = s->config[c].v[q].v.c * (m->q_revolute[q] ? u : 1);
+            m->config_q[c * nq + q] = x;
+            if (m->has_limit[q] && (x < m->q_lo[q] || x > m->q_hi[q]))
+                warn(s, s->config[c].line, s->config[c].v[q].col, "config '%s': q%d is outside its limits", s->config[c].name, q + 1);
+        }
     }
     if (s->nsource) memcpy(m->source, s->source, s->nsource);
     if (s->nnotes) memcpy(m->notes, s->notes, s->nnotes);
