@@ -31,6 +31,19 @@ LDLIBS       := -lm
 LIB_C   := $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_CXX := $(wildcard src/*.cpp)
 LIB_OBJ := $(LIB_C:src/%.c=$(BUILD)/%.o) $(LIB_CXX:src/%.cpp=$(BUILD)/%.o)
+
+# LCM: src/dhsolve_<struct>.lcm -> C in $(BUILD)/gen/c (into the library), Python in
+# $(BUILD)/gen/py (for scripts/).  always Debian's lcm-gen: the pip wheel's own 1.5 lcm-gen
+# comes first on PATH in an activated venv and targets 1.5 headers.
+LCMGEN   ?= /usr/bin/lcm-gen
+LCM_LIBS := $(shell pkg-config --libs lcm 2>/dev/null || echo -llcm)
+LCM_TYPES := $(wildcard src/dhsolve_*.lcm)
+GEN_C    := $(BUILD)/gen/c
+GEN_PY   := $(BUILD)/gen/py/.stamp
+GEN_H    := $(LCM_TYPES:src/%.lcm=$(GEN_C)/%.h)
+LIB_OBJ  += $(LCM_TYPES:src/%.lcm=$(BUILD)/gen/%.o)
+ALL_CFLAGS += -I$(GEN_C)
+LDLIBS   := $(LCM_LIBS) -lpthread $(LDLIBS)
 LIB     := $(BUILD)/libdhsolve.a
 BIN     := dhsolve$(if $(filter 1,$(SANITIZE)),-san,)
 
@@ -41,7 +54,7 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)
 DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
             python3-venv iproute2 clang valgrind parallel man-db groff-base jq
 
-.PHONY: all deps pydeps test check install uninstall clean
+.PHONY: all deps pydeps test check demo install uninstall clean
 all: $(BIN)
 
 $(BUILD)/%.o: src/%.c
@@ -51,6 +64,24 @@ $(BUILD)/%.o: src/%.c
 $(BUILD)/%.o: src/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(ALL_CXXFLAGS) -c $< -o $@
+
+# one lcm-gen run writes both files (grouped pattern rule)
+$(GEN_C)/%.c $(GEN_C)/%.h: src/%.lcm
+	@mkdir -p $(GEN_C)
+	$(LCMGEN) -c --c-cpath $(GEN_C) --c-hpath $(GEN_C) $<
+
+$(BUILD)/gen/%.o: $(GEN_C)/%.c $(GEN_H)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(GEN_PY): $(LCM_TYPES)
+	@rm -rf $(@D) && mkdir -p $(@D)
+	$(LCMGEN) -p --ppath $(@D) $(LCM_TYPES)
+	@touch $@
+
+# what includes the generated headers waits for them
+$(BUILD)/lcmio.o $(BUILD)/verbs_serve.o $(BUILD)/tests/test_lcm: $(GEN_H)
+all test check: $(GEN_PY)
+.SECONDARY: $(GEN_H) $(LCM_TYPES:src/%.lcm=$(GEN_C)/%.c)
 
 $(LIB): $(LIB_OBJ)
 	rm -f $@
@@ -74,6 +105,12 @@ deps:
 	  echo "installing:" $$missing; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
 	fi
+
+# the README's first command: set up, build, and show the main job on a shipped robot
+demo: deps
+	@$(MAKE) --no-print-directory $(BIN) >/dev/null
+	./$(BIN) fk robots/ur5.dh home --format pretty
+	./$(BIN) rank robots/ur5.dh wrist --format pretty
 
 # python helpers for tests and scripts/
 pydeps: .venv/.stamp

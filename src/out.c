@@ -83,9 +83,12 @@ static int flat_count(const dh_item *it)
     }
 }
 
+static int pretty_num(double x, double scale, char *b);
+
 static int scalar(dh_out *o, const dh_item *it)
 {
-    char b[32];
+    char b[40];
+    if (it->kind == DH_ITEM_NUMBER && o->format == DH_PRETTY) { pretty_num(it->x, 0, b); return puts_(o, b); }
     if (it->kind == DH_ITEM_NUMBER) return num(o, it->x);
     if (it->kind == DH_ITEM_INT) { snprintf(b, sizeof b, "%ld", it->i); return puts_(o, b); }
     if (o->format == DH_JSON || o->format == DH_PRETTY) return puts_(o, it->i ? "true" : "false");
@@ -168,16 +171,27 @@ static int json_item(dh_out *o, const dh_item *it)
     }
 }
 
+/* pretty is for people: 6 significant digits, and what rounding left of a zero
+ * (|x| below 1e-12 of the largest entry) shows as 0; plain, csv and json stay exact */
+static int pretty_num(double x, double scale, char *b)
+{
+    if (isfinite(x) && fabs(x) <= 1e-12 * scale) x = 0;
+    if (x == 0) x = 0;
+    return snprintf(b, 40, "%.6g", x);
+}
+
 /* pretty: a label line, then matrices with right-aligned columns */
 static int pretty_rows(dh_out *o, const double *v, int rows, int cols, const char *indent)
 {
     int w = 1;
     char b[40];
-    for (int k = 0; k < rows * cols; k++) { int n = dhio_format(v[k], b); if (n > w) w = n; }
+    double scale = 0;
+    for (int k = 0; k < rows * cols; k++) if (isfinite(v[k])) scale = fmax(scale, fabs(v[k]));
+    for (int k = 0; k < rows * cols; k++) { int n = pretty_num(v[k], scale, b); if (n > w) w = n; }
     for (int r = 0; r < rows; r++) {
         if (puts_(o, indent)) return -1;
         for (int c = 0; c < cols; c++) {
-            int n = dhio_format(v[r * cols + c], b);
+            int n = pretty_num(v[r * cols + c], scale, b);
             for (int s = n; s < w + (c ? 2 : 0); s++) if (puts_(o, " ")) return -1;
             if (put(o, b, (size_t)n)) return -1;
         }
