@@ -1,0 +1,134 @@
+"""The command line: help, version, formats, stdout/stderr discipline, options, install.
+
+Values asserted here come from the definitions (T of a rotation about z, the straight
+planar arm), from the other output formats of the same run, or from the exit-status table
+of dhsolve(1)."""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.abspath(os.environ.get("DHSOLVE", os.path.join(ROOT, "dhsolve")))
+n = 0
+
+
+def run(args, stdin=None, env=None):
+    return subprocess.run([BIN] + args, input=stdin, cwd=ROOT, env=env,
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def check(cond, what, detail=""):
+    global n
+    n += 1
+    print(("ok" if cond else "not ok") + f" {n} - {what}")
+    if not cond and detail:
+        print("# " + str(detail).replace("\n", "\n# "))
+
+
+r = run(["--help"])
+check(r.returncode == 0 and r.stdout.startswith("usage: dhsolve") and r.stderr == "",
+      "--help: usage on stdout, exit 0")
+for verb in ["info", "fk", "jac", "rank"]:
+    check(f"  {verb} " in r.stdout, f"--help lists {verb}")
+r = run(["--version"])
+check(r.returncode == 0 and r.stdout.startswith("dhsolve "), "--version")
+r = run([])
+check(r.returncode == 2 and r.stdout == "" and "missing VERB" in r.stderr and "--help" in r.stderr,
+      "no arguments: usage error, exit 2, hint")
+r = run(["fly", "robots/ur5.dh"])
+check(r.returncode == 2 and "unknown verb 'fly'" in r.stderr, "unknown verb: exit 2")
+r = run(["fk", "robots/ur5.dh", "--bogus"])
+check(r.returncode == 2 and "unknown option '--bogus'" in r.stderr, "unknown option: exit 2")
+r = run(["fk", "robots/ur5.dh", "--all", "--frame", "tool"])
+check(r.returncode == 2 and "--frame applies to jac and rank only" in r.stderr, "option that does not apply: exit 2")
+r = run(["fk", "robots/ur5.dh", "--format"])
+check(r.returncode == 2 and "needs a value" in r.stderr, "option without its value: exit 2")
+r = run(["fk", "robots/no-such.dh", "0"])
+check(r.returncode == 2 and r.stdout == "" and "No such file" in r.stderr, "missing robot file: exit 2")
+
+# planar2, straight along x: T = translation (1.8, 0, 0)
+want = [1, 0, 0, 1.8, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+r = run(["fk", "robots/planar2.dh", "0", "0"])
+check(r.returncode == 0 and [float(x) for x in r.stdout.split()] == want, "fk plain: straight planar arm")
+
+# one stream, four formats, the same numbers
+qs = "0.1 0.2 0.3 0.4 0.5 0.6\n-1 0.5 2 -0.3 1.1 3\n0,0,0,0,0,0\n"
+plain = run(["fk", "robots/ur5.dh", "--format", "plain"], qs).stdout.splitlines()
+csv = run(["fk", "robots/ur5.dh", "--format", "csv"], qs).stdout.splitlines()
+js = run(["fk", "robots/ur5.dh", "--format", "json"], qs).stdout.splitlines()
+check(len(plain) == 3 and len(csv) == 4 and len(js) == 3, "one output record per input record (csv: one header)")
+check(csv[0] == ",".join(f"T{i}{j}" for i in range(1, 5) for j in range(1, 5)), "csv header T11..T44")
+same = True
+for p, c, j in zip(plain, csv[1:], js):
+    pv = [float(x) for x in p.split()]
+    cv = [float(x) for x in c.split(",")]
+    jv = [x for row in json.loads(j)["T"] for x in row]
+    same = same and pv == cv == jv
+check(same, "plain, csv and json carry identical numbers")
+check(all(repr(float(x)) == x or float(x) == int(float(x)) for x in plain[1].split()),
+      "numbers are the shortest round-trip form")
+
+# the rotation about z of a one-joint arm at q: [[c,-s],[s,c]] exactly as cos/sin give them
+with tempfile.NamedTemporaryFile("w", suffix=".dh", delete=False) as f:
+    f.write("robot rz\nconvention standard\nlink 0 0 0 q1\nconfig quarter 0.7\n")
+    rz = f.name
+r = run(["fk", rz, "0.7"])
+v = [float(x) for x in r.stdout.split()]
+check(v[0] == math.cos(0.7) and v[1] == -math.sin(0.7) and v[4] == math.sin(0.7), "fk: bit-exact cos/sin of a z rotation")
+check(run(["fk", rz, "quarter"]).stdout == r.stdout, "a configuration name stands for its values")
+check(run(["fk", rz, "--deg", str(math.degrees(0.7))]).stdout.split()[0] == r.stdout.split()[0], "--deg")
+os.unlink(rz)
+
+# --all: 16 numbers per link frame, then the tool
+r = run(["fk", "robots/fivebar.dh", "0.4", "1.2", "--all", "--format", "json"])
+o = json.loads(r.stdout)
+check(len(o["frames"]) == 4 and len(o["T"]) == 4, "fk --all json: every frame of both chains and the tool")
+r = run(["fk", "robots/fivebar.dh", "0.4", "1.2", "--all"])
+check(len(r.stdout.split()) == 16 * 5, "fk --all plain: 16 per frame")
+
+# jac and rank
+r = run(["jac", "robots/planar2.dh", "0", "0", "--format", "json"])
+J = json.loads(r.stdout)["J"]
+check(J == [[0, 0], [1.8, 0.8], [0, 0], [0, 0], [0, 0], [1, 1]], "jac: straight planar arm", J)
+r = run(["rank", "robots/planar2.dh", "0.5", "0", "--format", "json"])
+o = json.loads(r.stdout)
+check(o["rank"] == 1 and o["full"] == 2 and o["singular"] is True and o["task"] == "x y", "rank planar2 straight: 1 of 2 on x y")
+check(abs(abs(o["lost"][0][0]) - math.cos(0.5)) < 1e-12 and abs(abs(o["lost"][0][1]) - math.sin(0.5)) < 1e-12,
+      "rank: the lost direction of the straight arm is along the arm", o["lost"])
+r = run(["rank", "robots/planar2.dh", "0.5", "0", "--task", "x,y,z,rx,ry,rz", "--format", "json"])
+o = json.loads(r.stdout)
+check(o["rank"] == 2 and o["full"] == 2 and not o["singular"], "rank --task all six rows: the planar arm can still turn")
+r = run(["rank", "robots/ur5.dh", "0.3", "-1.2", "1", "0.4", "0", "0.7"])
+f = r.stdout.split()
+check(f[:3] == ["5", "6", "1"], "rank plain: rank full singular first", r.stdout)
+r = run(["rank", "robots/ur5.dh", "0.3", "-1.2", "1", "0.4", "0.2", "0.7", "--format", "json"])
+check(json.loads(r.stdout)["rank"] == 6, "UR5 regular configuration: rank 6")
+
+# --keep-going: the bad line is reported, the good ones all come out
+r = run(["fk", "robots/planar2.dh", "--keep-going"], "0 0\nx\n0 0\n")
+check(r.returncode == 1 and len(r.stdout.splitlines()) == 2 and "<stdin>:2:" in r.stderr, "--keep-going")
+
+# install puts binary, man pages and robots in place; a bare robot name finds them
+with tempfile.TemporaryDirectory() as d:
+    p = subprocess.run(["make", "-s", "install", f"DESTDIR={d}", "PREFIX=/usr"], cwd=ROOT,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    ok = p.returncode == 0 and all(os.path.exists(os.path.join(d, x)) for x in
+                                   ["usr/bin/dhsolve", "usr/share/man/man1/dhsolve.1",
+                                    "usr/share/man/man5/dhsolve.5", "usr/share/dhsolve/robots/ur5.dh"])
+    check(ok, "make install DESTDIR PREFIX", p.stdout)
+    env = dict(os.environ, DHSOLVE_ROBOTS=os.path.join(d, "usr/share/dhsolve/robots"))
+    r = subprocess.run([os.path.join(d, "usr/bin/dhsolve"), "fk", "planar2", "0", "0"], cwd="/",
+                       env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    check(r.returncode == 0 and r.stdout.split()[3] == "1.8", "a bare robot name is found in DHSOLVE_ROBOTS", r.stderr)
+
+# output errors
+r = subprocess.run(f"{BIN} fk robots/ur5.dh qz > /dev/full", shell=True, cwd=ROOT,
+                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+check(r.returncode == 2 and "write error" in r.stderr, "write to a full disk: exit 2")
+r = subprocess.run(f"yes 0.1 0.2 0.3 0.4 0.5 0.6 | head -200000 | {BIN} fk robots/ur5.dh | head -1",
+                   shell=True, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+check(len(r.stdout.splitlines()) == 1 and r.stderr == "", "a reader that leaves early ends dhsolve quietly")
+print(f"1..{n}")
