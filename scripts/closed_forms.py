@@ -512,19 +512,29 @@ def planar_detj(name, q):
     raise KeyError(name)
 
 
-def ur5_shoulder_q2(q3, q4):
-    """q2 on the shoulder family a2 c2 + a3 c23 + d5 s234 = 0:
-    c2 (a2 + a3 c3 + d5 s34) + s2 (d5 c34 - a3 s3) = 0"""
-    a2, a3, d5 = UR5['a2'], UR5['a3'], UR5['d5']
-    A = a2 + a3 * math.cos(q3) + d5 * math.sin(q3 + q4)
-    B = d5 * math.cos(q3 + q4) - a3 * math.sin(q3)
-    return math.atan2(-A, B)
+SHOULDER_TEXT = {'ur5': 'a2 c2 + a3 c23 + d5 s234', 'arm6': 'l2 c2 + l3 c23'}
 
 
-def arm6_shoulder_q2(q3):
-    """q2 on the shoulder family l2 c2 + l3 c23 = 0: c2 (l2 + l3 c3) - s2 l3 s3 = 0"""
+def shoulder_factor(name, q):
+    """the factor of det J that vanishes at the shoulder singularity"""
+    if name == 'ur5':
+        a2, a3, d5 = UR5['a2'], UR5['a3'], UR5['d5']
+        return a2 * math.cos(q[1]) + a3 * math.cos(q[1] + q[2]) + d5 * math.sin(q[1] + q[2] + q[3])
     l2, l3 = float(ARM6['l2']), float(ARM6['l3'])
-    return math.atan2(l2 + l3 * math.cos(q3), l3 * math.sin(q3))
+    return l2 * math.cos(q[1]) + l3 * math.cos(q[1] + q[2])
+
+
+def shoulder_q2(name, q):
+    """a q2 on the shoulder family (the other solution is q2 + pi), from q3 (and q4):
+    ur5:  c2 (a2 + a3 c3 + d5 s34) + s2 (d5 c34 - a3 s3) = 0
+    arm6: c2 (l2 + l3 c3) - s2 l3 s3 = 0"""
+    if name == 'ur5':
+        a2, a3, d5 = UR5['a2'], UR5['a3'], UR5['d5']
+        A = a2 + a3 * math.cos(q[2]) + d5 * math.sin(q[2] + q[3])
+        B = d5 * math.cos(q[2] + q[3]) - a3 * math.sin(q[2])
+        return math.atan2(-A, B)
+    l2, l3 = float(ARM6['l2']), float(ARM6['l3'])
+    return math.atan2(l2 + l3 * math.cos(q[2]), l3 * math.sin(q[2]))
 
 
 # ur5-seed: q' = UR5_SEED_SIGN * q + UR5_SEED_OFFSET, T_seed(q') = B T_ur5(q) E

@@ -6,6 +6,7 @@ verb, at fixed-seed random configurations, and prints one TAP line per assertion
 A verb dhsolve does not have yet shows as `not ok` with the reason; nothing is skipped.
 On a failure the first offending record is printed as `#` lines: robot, input, expected, got.
 """
+import functools
 import json
 import math
 import os
@@ -273,52 +274,24 @@ def rank_configs(name, rng):
             if guard is None or guard(q):
                 out.append(q)
         return out
-    if name == 'ur5':
-        a2, a3, d5 = cf.UR5['a2'], cf.UR5['a3'], cf.UR5['d5']
+    if name in ('ur5', 'arm6'):
+        # the three factors of det J: s3 (elbow), s5 (wrist), the shoulder factor
+        shoulder = functools.partial(cf.shoulder_factor, name)
 
-        def shoulder(q):
-            return a2 * math.cos(q[1]) + a3 * math.cos(q[1] + q[2]) + d5 * math.sin(q[1] + q[2] + q[3])
-
-        def wrist(q, i):
-            q[4] = (0.0, math.pi)[i % 2]
-            return q
-
-        def elbow(q, i):
-            q[2] = (0.0, math.pi)[i % 2]
-            return q
-
-        def sh(q, i):
-            q[1] = cf.ur5_shoulder_q2(q[2], q[3]) + (0.0, math.pi)[i % 2]
-            return q
+        def setter(k, value):
+            def f(q, i):
+                q[k] = value(q) + (0.0, math.pi)[i % 2]
+                return q
+            return f
         fams.append(('wrist', 'q5 = 0, pi', sample(
-            wrist, guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(shoulder(q)) > 0.05)))
+            setter(4, lambda q: 0.0),
+            guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(shoulder(q)) > 0.05)))
         fams.append(('elbow', 'q3 = 0, pi', sample(
-            elbow, guard=lambda q: abs(math.sin(q[4])) > 0.1 and abs(shoulder(q)) > 0.05)))
-        fams.append(('shoulder', 'q2 solves a2 c2 + a3 c23 + d5 s234 = 0', sample(
-            sh, guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(math.sin(q[4])) > 0.1)))
-    elif name == 'arm6':
-        l2, l3 = float(cf.ARM6['l2']), float(cf.ARM6['l3'])
-
-        def shoulder(q):
-            return l2 * math.cos(q[1]) + l3 * math.cos(q[1] + q[2])
-
-        def wrist(q, i):
-            q[4] = (0.0, math.pi)[i % 2]
-            return q
-
-        def elbow(q, i):
-            q[2] = (0.0, math.pi)[i % 2]
-            return q
-
-        def sh(q, i):
-            q[1] = cf.arm6_shoulder_q2(q[2]) + (0.0, math.pi)[i % 2]
-            return q
-        fams.append(('wrist', 'q5 = 0, pi', sample(
-            wrist, guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(shoulder(q)) > 0.05)))
-        fams.append(('elbow', 'q3 = 0, pi', sample(
-            elbow, guard=lambda q: abs(math.sin(q[4])) > 0.1 and abs(shoulder(q)) > 0.05)))
-        fams.append(('shoulder', 'q2 solves l2 c2 + l3 c23 = 0', sample(
-            sh, guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(math.sin(q[4])) > 0.1)))
+            setter(2, lambda q: 0.0),
+            guard=lambda q: abs(math.sin(q[4])) > 0.1 and abs(shoulder(q)) > 0.05)))
+        fams.append(('shoulder', 'q2 solves %s = 0' % cf.SHOULDER_TEXT[name], sample(
+            setter(1, functools.partial(cf.shoulder_q2, name)),
+            guard=lambda q: abs(math.sin(q[2])) > 0.1 and abs(math.sin(q[4])) > 0.1)))
     elif name == 'planar2':
         def fold(q, i):
             q[1] = (0.0, math.pi)[i % 2]
