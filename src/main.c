@@ -487,14 +487,22 @@ int main(int argc, char **argv)
         if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
     } else if (o.nvalues) {
         /* one record from the command line */
-        char line[4096];
-        size_t len = 0;
-        line[0] = 0;
-        for (int i = 0; i < o.nvalues && len < sizeof line - 2; i++)
-            len += (size_t)snprintf(line + len, sizeof line - len, "%s%s", i ? " " : "", o.values[i]);
+        /* the values joined by spaces; sized to fit, never cut (a cut number reads as another) */
+        size_t len = 0, size = 1;
+        for (int i = 0; i < o.nvalues; i++) size += strlen(o.values[i]) + 1;
+        char *line = malloc(size);
+        if (!line) die(EXIT_USAGE, "out of memory");
+        for (int i = 0; i < o.nvalues; i++) {
+            if (i) line[len++] = ' ';
+            size_t k = strlen(o.values[i]);
+            memcpy(line + len, o.values[i], k);
+            len += k;
+        }
         int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
-        if (got < 0) die(EXIT_RECORD, "command line: %s", msg);
-        if (got != nrec) die(EXIT_RECORD, "command line: expected %d values, got %d", nrec, got);
+        free(line);
+        /* the same form as every message about this record: "command line: msg" */
+        if (got < 0) { record_msg("command line: %s\n", msg); exit(EXIT_RECORD); }
+        if (got != nrec) { record_msg("command line: expected %d values, got %d\n", nrec, got); exit(EXIT_RECORD); }
         status = run_record(&c, v, &out, rec, "command line");
     } else {
         dh_reader rd;

@@ -92,6 +92,14 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
         int shown = tl > 40 ? 40 : tl;
         const char *dots = tl > 40 ? "..." : "";
         if (*t == '#') break;   /* trailing comment */
+        /* a record is printable ASCII: name a NUL, a stray CR or a non-UTF-8 byte by position */
+        for (const char *b = t; b < p; b++) {
+            unsigned char c = (unsigned char)*b;
+            if (c < 0x20 || c >= 0x7f) {
+                snprintf(msg, msgsize, "invalid byte 0x%02x at column %d", c, (int)(b - s) + 1);
+                return -1;
+            }
+        }
         double v;
         int range = 0;
         size_t used = dhio_parse(t, p, &v, &range);

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #define MAX_FILE_BYTES (16 << 20)
 #define MAX_TERMS 8          /* joint variables in one expression */
@@ -45,6 +46,7 @@ typedef struct {
     char *warn; size_t warnsize;
 
     int seen_line[16];       /* line of the once-only directives, 0 = unseen */
+    int ndirective;          /* directives so far ('format' must come first) */
     char robot[DH_NAME_MAX];
     int convention, angles_deg;
     field gravity[3];
@@ -157,7 +159,9 @@ static int split_fields(const char *s, int len, int col0, slice *out, int max)
 
 /* ---- expressions ---- */
 
-typedef struct { spec *sp; const char *s, *e, *p; int line, col0; } xparser;
+#define MAX_NEST 64          /* parentheses inside one expression */
+
+typedef struct { spec *sp; const char *s, *e, *p; int line, col0, depth; } xparser;
 
 static int xerr(xparser *x, const char *at, const char *fmt, const char *arg)
 {
@@ -199,8 +203,13 @@ static int x_atom(xparser *x, lin *out)
     if (x->p >= x->e) return xerr(x, at, "expected a number or a name%s", "");
     char c = *x->p;
     if (c == '(') {
+        /* the grammar recurses on '(': bound it, or a line of '(' overflows the stack */
+        if (x->depth == MAX_NEST) return xerr(x, at, "parentheses nested too deeply (max 64)%s", "");
         x->p++;
-        if (x_expr(x, out)) return -1;
+        x->depth++;
+        int r = x_expr(x, out);
+        x->depth--;
+        if (r) return -1;
         skipws(x);
         if (x->p >= x->e || *x->p != ')') return xerr(x, x->p, "expected ')'%s", "");
         x->p++;
@@ -210,7 +219,11 @@ static int x_atom(xparser *x, lin *out)
         int range = 0;
         size_t used = dhio_parse(x->p, x->e, &out->c, &range);
         if (used == 0) return xerr(x, at, "bad number%s", "");
-        if (range) return xerr(x, at, "number out of range%s", "");
+        if (range) {
+            char tok[48];
+            snprintf(tok, sizeof tok, "%.*s%s", used > 40 ? 40 : (int)used, x->p, used > 40 ? "..." : "");
+            return xerr(x, at, "number out of range '%s' (beyond a double)", tok);
+        }
         x->p += used;
         if (x->p < x->e && (is_name_char(*x->p) || *x->p == '.')) return xerr(x, at, "bad number%s", "");
         return 0;
@@ -241,23 +254,27 @@ static int x_atom(xparser *x, lin *out)
         if (strcmp(name, "pi") == 0) { out->c = M_PI; return 0; }
         for (int i = 0; i < x->sp->nparam; i++)
             if (strcmp(x->sp->param[i].name, name) == 0) { out->c = x->sp->param[i].v; return 0; }
+        if (!strcasecmp(name, "nan") || !strcasecmp(name, "inf") || !strcasecmp(name, "infinity"))
+            return xerr(x, at, "'%s': numbers must be finite", name);
         return xerr(x, at, "undefined name '%s'", name);
     }
     if (c == ')') return xerr(x, at, "unbalanced ')'%s", "");
     return xerr(x, at, "expected a number or a name%s", "");
 }
 
+/* unary = { "+" | "-" } atom, as a loop: a long run of signs must not recurse */
 static int x_unary(xparser *x, lin *out)
 {
-    skipws(x);
-    if (x->p < x->e && (*x->p == '-' || *x->p == '+')) {
-        int neg = *x->p == '-';
+    int neg = 0;
+    for (;;) {
+        skipws(x);
+        if (x->p >= x->e || (*x->p != '-' && *x->p != '+')) break;
+        neg ^= *x->p == '-';
         x->p++;
-        if (x_unary(x, out)) return -1;
-        if (neg) lin_scale(out, -1);
-        return 0;
     }
-    return x_atom(x, out);
+    if (x_atom(x, out)) return -1;
+    if (neg) lin_scale(out, -1);
+    return 0;
 }
 
 static int x_term(xparser *x, lin *out)
@@ -299,7 +316,7 @@ static int x_expr(xparser *x, lin *out)
 /* parse one field; drop terms whose coefficient cancelled to zero */
 static int parse_field(spec *s, int line, const slice *sl, field *f)
 {
-    xparser x = { s, sl->s, sl->s + sl->len, sl->s, line, sl->col };
+    xparser x = { s, sl->s, sl->s + sl->len, sl->s, line, sl->col, 0 };
     f->line = line;
     f->col = sl->col;
     if (x_expr(&x, &f->v)) return -1;
@@ -404,6 +421,30 @@ static int add_text(char **buf, size_t *n, const char *t, int len)
     return 0;
 }
 
+/* offset of the first byte of [s, s+n) that is not well-formed UTF-8 (overlong forms,
+ * surrogates and code points above U+10FFFF included), or -1 */
+static int utf8_bad(const unsigned char *s, int n)
+{
+    int i = 0;
+    while (i < n) {
+        unsigned c = s[i];
+        int k;
+        unsigned lo = 0x80, hi = 0xbf;   /* range of the first continuation byte */
+        if (c < 0x80) { i++; continue; }
+        else if (c >= 0xc2 && c <= 0xdf) k = 1;
+        else if (c >= 0xe0 && c <= 0xef) { k = 2; if (c == 0xe0) lo = 0xa0; if (c == 0xed) hi = 0x9f; }
+        else if (c >= 0xf0 && c <= 0xf4) { k = 3; if (c == 0xf0) lo = 0x90; if (c == 0xf4) hi = 0x8f; }
+        else return i;
+        if (i + k >= n) return i;   /* truncated sequence */
+        for (int j = 1; j <= k; j++) {
+            unsigned d = s[i + j];
+            if (j == 1 ? (d < lo || d > hi) : (d < 0x80 || d > 0xbf)) return i;
+        }
+        i += k + 1;
+    }
+    return -1;
+}
+
 static int current_chain(spec *s)
 {
     return s->nchain ? s->nchain - 1 : 0;
@@ -427,6 +468,9 @@ static int parse_line(spec *s, int line, const char *text, int len)
     slice kw = { text + k0, k1 - k0, k0 + 1 };
     for (int i = 0; i < kw.len; i++)
         if ((unsigned char)kw.s[i] >= 0x80) return fail(s, line, kw.col + i, "invalid byte 0x%02x (not ASCII)", (unsigned char)kw.s[i]);
+    if (is_word(&kw, "format") && s->ndirective)
+        return fail(s, line, kw.col, "'format' must be the first directive");
+    s->ndirective++;
 
     /* provenance keeps the rest of the line verbatim (UTF-8 allowed) */
     if (is_word(&kw, "source") || is_word(&kw, "note")) {
@@ -434,12 +478,21 @@ static int parse_line(spec *s, int line, const char *text, int len)
         while (a < end && is_space(text[a])) a++;
         int b = end;
         while (b > a && is_space(text[b - 1])) b--;
+        int bad = utf8_bad((const unsigned char *)text + a, b - a);
+        if (bad >= 0) return fail(s, line, a + bad + 1, "invalid UTF-8 byte 0x%02x", (unsigned char)text[a + bad]);
         int r = is_word(&kw, "source") ? add_text(&s->source, &s->nsource, text + a, b - a)
                                         : add_text(&s->notes, &s->nnotes, text + a, b - a);
         return r ? fail(s, line, 1, "out of memory") : 0;
     }
     for (int i = k1; i < end; i++)
         if ((unsigned char)text[i] >= 0x80) return fail(s, line, i + 1, "invalid byte 0x%02x (not ASCII)", (unsigned char)text[i]);
+    /* parentheses balance on the line, so the message names the bracket, not a field count */
+    int depth = 0, open_at = 0;
+    for (int i = k1; i < end; i++) {
+        if (text[i] == '(' && depth++ == 0) open_at = i;
+        if (text[i] == ')' && --depth < 0) return fail(s, line, i + 1, "unbalanced ')'");
+    }
+    if (depth > 0) return fail(s, line, open_at + 1, "unclosed '('");
 
     slice f[MAX_FIELDS];
     int n = split_fields(text + k1, end - k1, k1 + 1, f, MAX_FIELDS);
@@ -626,10 +679,17 @@ static int parse_text(spec *s, const char *text, size_t len)
 {
     int line = 1;
     size_t i = 0;
+    /* a UTF-8 byte order mark, as some editors write it */
+    if (len >= 3 && memcmp(text, "\xef\xbb\xbf", 3) == 0) i = 3;
     while (i < len) {
         size_t j = i;
         while (j < len && text[j] != '\n') {
-            if (text[j] == 0) return fail(s, line, (int)(j - i) + 1, "NUL byte");
+            if (text[j] == 0) {
+                /* a binary file: name its first control byte on this line */
+                size_t k = i;
+                while (k < j && !(((unsigned char)text[k] < 0x20 && text[k] != '\t') || text[k] == 0x7f)) k++;
+                return fail(s, line, (int)(k - i) + 1, "invalid control byte 0x%02x (binary file?)", (unsigned char)text[k]);
+            }
             j++;
         }
         size_t e = j;

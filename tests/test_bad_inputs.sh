@@ -1,0 +1,314 @@
+#!/bin/sh
+# test_bad_inputs.sh - the table of bad inputs (dhsolve(1) DIAGNOSTICS), one defect a row.
+# every row checks the exit status and the exact message on stderr (file:line:col for a
+# robot file, <stdin>:line for a record), and that nothing before the defect was lost or
+# half-printed: stdout is empty for a robot-file or usage error; for a bad record, stdout is
+# byte for byte what the good records before it give on their own (with --keep-going: what
+# every good record gives), one whole line per record.
+#
+# rows, fields separated by " | ", '%T' is the directory of generated inputs, '@' in a
+# message stands for the row's file; messages take printf %b escapes (\n between lines):
+#   file | FILE | STATUS | STDERR          dhsolve info FILE </dev/null
+#   rec  | INPUT | ARGS | STATUS | STDERR  dhsolve ARGS <INPUT   (-f plain is added)
+#   cmd  | INPUT | ARGS | STATUS | STDERR  dhsolve ARGS <INPUT, stdout empty ('-': /dev/null)
+D=${DHSOLVE:-./dhsolve}
+B=tests/bad
+T=$(mktemp -d "${TMPDIR:-/tmp}/dhbad.XXXXXX")
+trap 'rm -rf "$T"' EXIT
+n=0
+failed=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+not_ok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; shift; for l in "$@"; do echo "#   $l"; done; }
+
+# ---- inputs too big or too odd to commit ----
+H='format 1
+robot gen
+convention standard
+link 0 1 0 q1
+link 0 1 0 q2
+'
+py() { python3 -c "$1"; }
+py "import sys; sys.stdout.write('''$H''' + 'note ' + 'x' * (1 << 20) + '\n')" > "$T/long_line_bad.dh"
+py "import sys; sys.stdout.write('''$H''' + '#' + 'x' * ((1 << 20) - 1) + '\n')" > "$T/long_line_ok.dh"
+py "import sys; sys.stdout.write('robot gen\nconvention standard\n' + 'link 0 0.001 0 q1\n' * 10000)" > "$T/links10000_bad.dh"
+py "import sys; sys.stdout.write('''$H''' + ('#' + 'x' * 1023 + '\n') * (17 << 10))" > "$T/toobig_bad.dh"
+{ printf '%s' "$H"; printf 'link 0 1 0 q2\000junk\n'; } > "$T/nul_bad.dh"
+printf '\037\213\010\000\000\000\000\000\000\003\313H\315\311\311W(\317/\312I\341\002\000' > "$T/binary_bad.dh"
+printf 'robot gen\nsource M\374ller, Handbuch (latin-1)\nconvention standard\nlink 0 1 0 q1\n' > "$T/nonutf8_bad.dh"
+printf 'robot gen\nconvention standard\nlink 0 1\r0 q1\n' > "$T/cr_bad.dh"
+printf 'robot gen\r\nconvention standard\r\nlink 0 1 0 q1\r\nlink 0 1 0 q2\r\n' > "$T/crlf_ok.dh"
+printf '\357\273\277robot gen\nconvention standard\nlink 0 1 0 q1\nlink 0 1 0 q2\n' > "$T/bom_ok.dh"
+py "import sys; sys.stdout.write('0 0\n' + ' ' * (1 << 20) + '1 1\n0.1 0.1\n')" > "$T/long_rec_bad.txt"
+py "import sys; sys.stdout.write('0 0\n' + '0.1 0.2' + ' ' * ((1 << 20) - 7) + '\n')" > "$T/long_rec_ok.txt"
+py "import sys; sys.stdout.write('0 0\n' + '0 ' * 100000 + '\n')" > "$T/tokens_bad.txt"
+printf '0 0\n0\000 0\n' > "$T/nul_bad.txt"
+printf '0 0\n0 \377\n' > "$T/nonutf8_bad.txt"
+printf '0 0\n0\r0\n' > "$T/cr_bad.txt"
+printf '0 0\r\n0.1 0.2\r\n' > "$T/crlf_ok.txt"
+
+R=$B/good_limits.dh
+# ---- the table ----
+table() {
+cat <<'EOF'
+# robot files: syntax
+file | tests/bad/number_bad.dh | 3 | @:6:8: bad number
+file | tests/bad/number_glued_bad.dh | 3 | @:6:8: bad number
+file | tests/bad/keyword_bad.dh | 3 | @:6:1: unknown directive 'lnik'
+file | tests/bad/column_bad.dh | 3 | @:6:12: link D A ALPHA THETA: expected 4 fields, got 3
+file | tests/bad/column_extra_bad.dh | 3 | @:6:15: link D A ALPHA THETA: unexpected field '5'
+file | tests/bad/undefined_bad.dh | 3 | @:7:8: undefined name 'l2'
+file | tests/bad/nonaffine_bad.dh | 3 | @:6:14: not affine in the joint variables
+file | tests/bad/nonaffine_div_bad.dh | 3 | @:6:14: not affine in the joint variables
+file | tests/bad/dangling_op_bad.dh | 3 | @:6:16: expected a number or a name
+file | tests/bad/paren_open_bad.dh | 3 | @:6:8: unclosed '('
+file | tests/bad/paren_close_bad.dh | 3 | @:6:13: unbalanced ')'
+file | tests/bad/nest_bad.dh | 3 | @:6:76: parentheses nested too deeply (max 64)
+file | tests/bad/terms_bad.dh | 3 | @:14:35: too many joint variables in one expression (max 8)
+file | tests/bad/q129_bad.dh | 3 | @:6:12: joint variable 'q129' out of range (max q128)
+file | tests/bad/q0_bad.dh | 3 | @:6:12: undefined name 'q0'
+file | tests/bad/name_bad.dh | 3 | @:2:9: bad character in name 'my-arm'
+file | tests/bad/name_start_bad.dh | 3 | @:2:7: expected a name, got '6dof'
+file | tests/bad/name_long_bad.dh | 3 | @:2:7: name too long (max 63)
+file | tests/bad/param_long_bad.dh | 3 | @:6:8: name too long
+file | tests/bad/fields_bad.dh | 3 | @:7:7: too many fields (max 160)
+file | tests/bad/steps_bad.dh | 3 | @:7:139: too many transform steps (max 16)
+# robot files: numbers
+file | tests/bad/nan_bad.dh | 3 | @:6:8: 'nan': numbers must be finite
+file | tests/bad/inf_bad.dh | 3 | @:6:11: 'inf': numbers must be finite
+file | tests/bad/huge_bad.dh | 3 | @:6:8: number out of range '1e400' (beyond a double)
+file | tests/bad/tiny_bad.dh | 3 | @:6:8: number out of range '1e-400' (beyond a double)
+file | tests/bad/overflow_bad.dh | 3 | @:6:8: value is not finite
+file | tests/bad/divzero_bad.dh | 3 | @:7:9: division by zero
+# robot files: bytes
+file | tests/bad/control_bad.dh | 3 | @:6:9: invalid control byte 0x0b
+file | tests/bad/nonascii_bad.dh | 3 | @:6:15: invalid byte 0xc2 (not ASCII)
+file | %T/nul_bad.dh | 3 | @:6:14: invalid control byte 0x00 (binary file?)
+file | %T/binary_bad.dh | 3 | @:1:1: invalid control byte 0x1f (binary file?)
+file | %T/nonutf8_bad.dh | 3 | @:2:9: invalid UTF-8 byte 0xfc
+file | %T/cr_bad.dh | 3 | @:3:9: invalid control byte 0x0d
+file | %T/crlf_ok.dh | 0 |
+file | %T/bom_ok.dh | 0 |
+file | %T/long_line_bad.dh | 3 | @:6:1: line longer than 1 MiB
+file | %T/long_line_ok.dh | 0 |
+file | %T/toobig_bad.dh | 3 | @:1:1: file larger than 16 MiB
+file | %T/links10000_bad.dh | 3 | @:1027:1: too many links (max 1024)
+file | tests/bad | 2 | dhsolve: tests/bad: Is a directory
+file | tests/bad/missing.dh | 2 | dhsolve: tests/bad/missing.dh: No such file or directory
+# robot files: duplicates and once-only directives
+file | tests/bad/duplicate_robot_bad.dh | 3 | @:7:1: duplicate 'robot' (first at line 2)
+file | tests/bad/duplicate_conv_bad.dh | 3 | @:7:1: duplicate 'convention' (first at line 3)
+file | tests/bad/duplicate_param_bad.dh | 3 | @:6:7: duplicate param 'l'
+file | tests/bad/duplicate_config_bad.dh | 3 | @:8:8: duplicate config 'home' (first at line 7)
+file | tests/bad/duplicate_limit_bad.dh | 3 | @:8:7: duplicate limit for q1 (first at line 7)
+file | tests/bad/duplicate_body_bad.dh | 3 | @:8:6: duplicate body for link 1 (first at line 7)
+file | tests/bad/duplicate_chain_bad.dh | 3 | @:7:7: duplicate chain 'left'
+file | tests/bad/duplicate_drive_bad.dh | 3 | @:8:7: duplicate drive for q1 (first at line 7)
+file | tests/bad/duplicate_key_bad.dh | 3 | @:7:17: duplicate drive key 'jm'
+file | tests/bad/duplicate_task_bad.dh | 3 | @:7:10: duplicate task row 'x'
+file | tests/bad/duplicate_tool_bad.dh | 3 | @:8:1: duplicate 'tool' (first at line 7)
+# robot files: semantics
+file | tests/bad/empty_bad.dh | 3 | @:1:1: empty robot file: no 'robot' and no 'link'
+file | tests/bad/comments_bad.dh | 3 | @:1:1: empty robot file: no 'robot' and no 'link'
+file | tests/bad/norobot_bad.dh | 3 | @:1:1: missing 'robot NAME'
+file | tests/bad/noconv_bad.dh | 3 | @:2:1: missing 'convention standard|modified'
+file | tests/bad/nolinks_bad.dh | 3 | @:2:1: robot 'bad' has no links
+file | tests/bad/convention_bad.dh | 3 | @:3:12: convention must be 'standard' or 'modified', got 'spong'
+file | tests/bad/angles_bad.dh | 3 | @:4:8: angles must be 'deg' or 'rad', got 'grad'
+file | tests/bad/version_bad.dh | 3 | @:1:8: unsupported format version '2' (this dhsolve reads 1)
+file | tests/bad/format_late_bad.dh | 3 | @:2:1: 'format' must be the first directive
+file | tests/bad/gravity_bad.dh | 3 | @:5:16: gravity: expected 3 fields, got 2
+file | tests/bad/gravity_q_bad.dh | 3 | @:5:13: joint variable not allowed here
+file | tests/bad/param_q_bad.dh | 3 | @:5:9: joint variable not allowed here
+file | tests/bad/param_reserved_bad.dh | 3 | @:5:7: 'q3' is reserved and cannot be a param
+file | tests/bad/param_pi_bad.dh | 3 | @:5:7: 'pi' is reserved and cannot be a param
+file | tests/bad/both_bad.dh | 3 | @:6:6: joint variable in both theta and d
+file | tests/bad/alpha_q_bad.dh | 3 | @:6:10: joint variable not allowed in alpha (only theta or d may hold one)
+file | tests/bad/fixed_bad.dh | 3 | @:5:1: no joint variable: every link is fixed
+file | tests/bad/unused_bad.dh | 3 | @:6:12: q3 is used, but q2 is never used
+file | tests/bad/mixed_bad.dh | 3 | @:6:12: q1 drives a revolute joint here but a prismatic joint at line 5
+file | tests/bad/chain_empty_bad.dh | 3 | @:7:1: chain 'right' has no links
+file | tests/bad/chains_bad.dh | 3 | @:37:1: too many chains (max 16)
+file | tests/bad/limit_order_bad.dh | 3 | @:7:10: lower limit above upper limit
+file | tests/bad/limit_name_bad.dh | 3 | @:7:7: expected a joint variable (q1, q2, ...), got 'x1'
+file | tests/bad/limit_q_bad.dh | 3 | @:7:7: limit for q3, but the robot has 2 coordinates
+file | tests/bad/config_count_bad.dh | 3 | @:7:8: config 'home' has 1 value, the robot has 2 coordinates
+file | tests/bad/config_reserved_bad.dh | 3 | @:7:8: 'q2' is reserved and cannot name a configuration
+file | tests/bad/tool_op_bad.dh | 3 | @:7:18: expected tx, ty, tz, rx, ry or rz, got 'tw'
+file | tests/bad/tool_value_bad.dh | 3 | @:7:20: 'rz' needs a value
+file | tests/bad/task_bad.dh | 3 | @:7:10: task row must be x, y, z, rx, ry or rz, got 'w'
+file | tests/bad/body_fields_bad.dh | 3 | @:7:18: body needs LINK MASS CX CY CZ and optionally IXX IYY IZZ IXY IXZ IYZ (5 or 11 fields), got 7
+file | tests/bad/body_link_bad.dh | 3 | @:7:6: body: link number must be 1..2
+file | tests/bad/body_q_bad.dh | 3 | @:7:8: joint variable not allowed here
+file | tests/bad/mass_bad.dh | 3 | @:8:8: negative mass
+file | tests/bad/inertia_bad.dh | 3 | @:8:20: inertia tensor is not positive semi-definite (smallest eigenvalue -1)
+file | tests/bad/drive_key_bad.dh | 3 | @:7:17: drive key must be jm, g, b or tc, got 'k'
+file | tests/bad/drive_tc_bad.dh | 3 | @:7:12: 'tc' needs two values (TC+ TC-)
+file | tests/bad/drive_jm_bad.dh | 3 | @:7:13: negative motor inertia
+file | tests/bad/drive_q_bad.dh | 3 | @:7:7: drive for q3, but the robot has 2 coordinates
+# robot files that load with a warning
+file | tests/bad/triangle_warn_bad.dh | 0 | @:7:16: warning: inertia of link 1 breaks the triangle inequality (principal moments 1 1 5)
+file | tests/bad/config_limit_warn_bad.dh | 0 | @:8:12: warning: config 'out': q1 is outside its limits
+# records (robot tests/bad/good_limits.dh: q1 in [-90, 90] deg, q2 in [-150, 150] deg)
+rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/many_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: expected 2 values, got 3
+rec | tests/bad/junk_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: not a number or a configuration of limited: 'abc'
+rec | tests/bad/nan_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: 'nan'
+rec | tests/bad/inf_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '-inf'
+rec | tests/bad/overflow_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: number out of range '1e400'
+rec | tests/bad/underflow_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: number out of range '1e-400'
+rec | tests/bad/hex_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0x1p-2'
+rec | tests/bad/suffix_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5rad'
+rec | tests/bad/semicolon_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5;'
+rec | tests/bad/config_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: expected 2 values, got 3
+rec | tests/bad/comment_lines_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:6: expected 2 values, got 3
+rec | tests/bad/last_line_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: expected 2 values, got 1
+rec | tests/bad/keep_going_bad.txt | fk tests/bad/good_limits.dh --keep-going | 1 | <stdin>:2: expected 2 values, got 1\n<stdin>:4: not a number or a configuration of limited: 'x'
+rec | tests/bad/few_bad.txt | jac tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | rank tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh -f csv | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh -f json | 1 | <stdin>:4: expected 2 values, got 1
+rec | %T/long_rec_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: line longer than 1048576 bytes
+rec | %T/long_rec_ok.txt | fk tests/bad/good_limits.dh | 0 |
+rec | %T/tokens_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: expected 2 values, got 100000
+rec | %T/nul_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0x00 at column 2
+rec | %T/nonutf8_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0xff at column 3
+rec | %T/cr_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0x0d at column 2
+rec | %T/crlf_ok.txt | fk tests/bad/good_limits.dh | 0 |
+rec | - | fk tests/bad/good_limits.dh | 0 |
+# joint values outside the file's limits: --limits warn (default) | error | ignore
+rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits warn | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits error | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits error --keep-going | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits ignore | 0 |
+rec | tests/bad/limits_deg_bad.txt | fk tests/bad/good_limits.dh --deg --limits error --keep-going | 1 | <stdin>:3: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: q2 = 160 is outside its limits [-150, 150]
+rec | tests/bad/limits_deg_bad.txt | rank tests/bad/good_limits.dh --deg | 0 | <stdin>:3: warning: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: warning: q2 = 160 is outside its limits [-150, 150]
+cmd | - | fk tests/bad/good_limits.dh 2 0 --limits error | 1 | command line: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+cmd | - | fk tests/bad/good_limits.dh 0 0 1 | 1 | command line: expected 2 values, got 3
+cmd | - | fk tests/bad/good_limits.dh 0 zero | 1 | command line: not a number or a configuration of limited: 'zero'
+cmd | - | fk tests/bad/good_limits.dh 1e400 0 | 1 | command line: number out of range '1e400'
+cmd | tests/bad | fk tests/bad/good_limits.dh | 2 | dhsolve: <stdin>: read error: Is a directory
+# options: unknown, missing argument, bad value, conflicting
+cmd | - | fk tests/bad/good_limits.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 -q | 2 | dhsolve: unknown option '-q'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --format | 2 | dhsolve: option '--format' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/bad/good_limits.dh 0 0 --tol | 2 | dhsolve: option '--tol' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --limits | 2 | dhsolve: option '--limits' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --format=xml | 2 | dhsolve: unknown format 'xml' (pretty, plain, csv, json)\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/bad/good_limits.dh 0 0 --tol 2 | 2 | dhsolve: --tol needs a number in (0, 1), not '2'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/bad/good_limits.dh 0 0 --tol=nan | 2 | dhsolve: --tol needs a number in (0, 1), not 'nan'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/bad/good_limits.dh 0 0 --tol 0 | 2 | dhsolve: --tol needs a number in (0, 1), not '0'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/bad/good_limits.dh 0 0 --task x,w | 2 | dhsolve: bad --task 'x,w' (rows x y z rx ry rz, e.g. 'x,y')\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --limits=maybe | 2 | dhsolve: --limits must be warn, error or ignore, not 'maybe'\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --frame=world | 2 | dhsolve: --frame must be 'base' or 'tool', not 'world'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --task and --tol apply to rank only\nTry 'dhsolve --help' for more information.
+cmd | - | info tests/bad/good_limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
+cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more information.
+cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
+cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+EOF
+}
+
+# lines of FILE without those numbered in the list $2; only those before the first one
+# unless $3 is 1
+good_lines() {
+    awk -v bad=" $2 " -v all="$3" '
+        BEGIN { first = 0; split(bad, b, " "); for (i in b) { isbad[b[i]] = 1; if (!first || b[i] + 0 < first) first = b[i] + 0 } }
+        { if (NR in isbad) next; if (!all && first && NR > first) exit; print }' "$1"
+}
+
+check() {  # name status-want status-got stderr-want stderr-file [stdout must be empty: 1]
+    name=$1 sw=$2 sg=$3 ew=$4 ef=$5 empty=$6 of=$7
+    printf '%b' "$ew" > "$T/want_err"
+    [ -n "$ew" ] && echo >> "$T/want_err"
+    if [ "$sg" != "$sw" ]; then not_ok "$name" "exit status $sg, want $sw" "stderr: $(head -c 300 "$ef")"; return 1; fi
+    if ! cmp -s "$T/want_err" "$ef"; then not_ok "$name" "stderr: $(head -c 300 "$ef")" "want:   $(cat "$T/want_err")"; return 1; fi
+    if [ "$empty" = 1 ] && [ -s "$of" ]; then not_ok "$name" "stdout not empty: $(head -c 100 "$of")"; return 1; fi
+    return 0
+}
+
+table | while IFS= read -r row; do
+    case "$row" in ''|'#'*) continue ;; esac
+    row=$(printf '%s' "$row" | sed "s|%T|$T|g")
+    kind=${row%% | *}; rest=${row#* | }
+    case "$kind" in
+    file)
+        f=${rest%% | *}; rest=${rest#* | }
+        st=${rest%% |*}; msg=${rest#* | }; [ "$msg" = "$rest" ] && msg=
+        msg=$(printf '%s' "$msg" | sed "s|@|$f|g")
+        "$D" info "$f" </dev/null >"$T/out" 2>"$T/err"
+        rc=$?
+        empty=1; [ "$st" = 0 ] && empty=0
+        if check "robot file $f" "$st" "$rc" "$msg" "$T/err" "$empty" "$T/out"; then
+            if [ "$st" = 0 ] && ! [ -s "$T/out" ]; then not_ok "robot file $f" "info printed nothing"
+            else ok "robot file $f: $st${msg:+ $msg}"; fi
+        fi ;;
+    rec|cmd)
+        in=${rest%% | *}; rest=${rest#* | }
+        args=${rest%% | *}; rest=${rest#* | }
+        st=${rest%% |*}; msg=${rest#* | }; [ "$msg" = "$rest" ] && msg=
+        [ "$in" = - ] && in=/dev/null
+        if [ "$kind" = cmd ]; then
+            # shellcheck disable=SC2086
+            "$D" $args <"$in" >"$T/out" 2>"$T/err"
+            rc=$?
+            check "$args" "$st" "$rc" "$msg" "$T/err" 1 "$T/out" && ok "dhsolve $args: $st $(printf '%b' "$msg" | head -1)"
+            continue
+        fi
+        # shellcheck disable=SC2086
+        "$D" $args -f plain <"$in" >"$T/out" 2>"$T/err"
+        rc=$?
+        check "$args < $in" "$st" "$rc" "$msg" "$T/err" 0 "$T/out" || continue
+        # the good records alone must give exactly what was written
+        bad=$(grep -v ': warning: ' "$T/err" | sed -n 's/^<stdin>:\([0-9]*\): .*/\1/p' | tr '\n' ' ')
+        all=0; case " $args " in *" --keep-going "*) all=1 ;; esac
+        good_lines "$in" "$bad" "$all" > "$T/good"
+        nrec=$(awk '{ sub(/\r$/, ""); s = $0; gsub(/^[ \t,]+/, "", s); if (s != "" && substr(s, 1, 1) != "#") c++ } END { print c + 0 }' "$T/good")
+        # shellcheck disable=SC2086
+        "$D" $args -f plain <"$T/good" >"$T/want" 2>/dev/null
+        lines=$(wc -l <"$T/out")
+        if ! cmp -s "$T/want" "$T/out"; then not_ok "$args < $in" "stdout differs from the output of the good records"
+        elif [ -s "$T/out" ] && [ "$(tail -c 1 "$T/out" | od -An -c | tr -d ' ')" != '\n' ]; then not_ok "$args < $in" "last record not whole"
+        elif [ "$lines" -ne "$nrec" ]; then not_ok "$args < $in" "$lines records out, $nrec good records in"
+        else ok "dhsolve $args < $in: $st, $lines good records whole${msg:+, $(printf '%b' "$msg" | head -1)}"; fi ;;
+    *) not_ok "bad table row: $row" ;;
+    esac
+done > "$T/tap"
+cat "$T/tap"
+n=$(grep -c '^ok \|^not ok ' "$T/tap")
+failed=$(grep -c '^not ok ' "$T/tap")
+
+# ---- output: a failed write is an error; a reader that leaves ends us quietly ----
+yes '0.1 0.2' | head -n 50000 > "$T/many.txt"
+for src in "$R 0 0" "$R"; do
+    "$D" fk $src -f plain <"$T/many.txt" >/dev/full 2>"$T/err"
+    rc=$?
+    if [ "$rc" = 2 ] && [ "$(cat "$T/err")" = "dhsolve: write error: No space left on device" ]; then ok "fk $src > /dev/full: 2, write error"
+    else not_ok "fk $src > /dev/full" "status $rc, stderr $(cat "$T/err")"; fi
+    "$D" fk $src -f plain <"$T/many.txt" >&- 2>"$T/err"
+    rc=$?
+    if [ "$rc" = 2 ] && [ "$(cat "$T/err")" = "dhsolve: write error: Bad file descriptor" ]; then ok "fk $src >&-: 2, write error"
+    else not_ok "fk $src >&- (stdout closed)" "status $rc, stderr $(cat "$T/err")"; fi
+done
+"$D" info "$R" >/dev/full 2>"$T/err"
+rc=$?
+if [ "$rc" = 2 ] && [ "$(cat "$T/err")" = "dhsolve: write error: No space left on device" ]; then ok "info > /dev/full: 2, write error"
+else not_ok "info > /dev/full" "status $rc, stderr $(cat "$T/err")"; fi
+"$D" --help >/dev/full 2>"$T/err"
+rc=$?
+if [ "$rc" = 2 ]; then ok "--help > /dev/full: 2"; else not_ok "--help > /dev/full" "status $rc"; fi
+for fmt in plain json pretty csv; do
+    { "$D" fk "$R" -f $fmt <"$T/many.txt" 2>"$T/err"; echo $? >"$T/rc"; } | head -n 1 >"$T/out"
+    rc=$(cat "$T/rc")
+    "$D" fk "$R" -f $fmt 0.1 0.2 | head -n 1 >"$T/want"
+    # quietly: nothing on stderr, killed by SIGPIPE (141) as cat is, or done (0)
+    if [ -s "$T/err" ]; then not_ok "fk -f $fmt | head -1" "stderr: $(head -c 200 "$T/err")"
+    elif [ "$rc" != 141 ] && [ "$rc" != 0 ]; then not_ok "fk -f $fmt | head -1" "status $rc"
+    elif ! cmp -s "$T/want" "$T/out"; then not_ok "fk -f $fmt | head -1" "first line differs"
+    else ok "fk -f $fmt | head -1: ends quietly (status $rc)"; fi
+done
+echo "1..$n"
