@@ -19,6 +19,9 @@ typedef struct {
     int format;             /* -1 until chosen */
     int deg, all, tool_axes, christoffel, rigid, unbuffered, keep_going, limits;
     double tol;
+    double dt, time;        /* sim: step and duration (0 = default) */
+    long steps, every;      /* sim: step count (0 = from time), print every k-th step */
+    const char *torque;     /* sim: "T1,...,Tn" held, "-" one stdin record per step, NULL zero */
     int task;               /* 0 = the robot file's */
     char **values;
     int nvalues;
@@ -60,10 +63,13 @@ struct ctx {
     /* write one output record (run verbs); nonzero on failure, with errno set */
     int (*emit)(ctx *c, const dh_item *items, int n);
     void *emit_state;
+    /* set by a verb's setup: frees what it allocated (main calls it at the end) */
+    void (*teardown)(ctx *c);
 };
 
 
 /* the verbs, one module per family */
 extern const verb verb_info, verb_fk, verb_jac, verb_rank;
+extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 
 #endif

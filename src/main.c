@@ -51,6 +51,7 @@ static void usage_error(const char *fmt, ...)
 
 static const verb *const verbs[] = {
     &verb_info, &verb_fk, &verb_jac, &verb_rank,
+    &verb_dyn, &verb_id, &verb_fd, &verb_sim,
 };
 
 static const verb *find_verb(const char *name)
@@ -245,6 +246,12 @@ static void help(void)
          "      --tol X        rank: relative singular value tolerance (default 1e-10)\n"
          "      --task ROWS    rank: task rows, e.g. 'x,y' or 'x,y,z,rx,ry,rz'\n"
          "      --limits MODE  values outside the file's limits: warn (default), error, ignore\n"
+         "      --christoffel  dyn: add the Christoffel symbols c[i][j][k]\n"
+         "      --rigid        dyn, id, fd, sim: leave out motor inertia and friction\n"
+         "      --dt H         sim: RK4 step in s (default 0.001)\n"
+         "      --time T       sim: duration in s (default 1), or --steps N\n"
+         "      --every K      sim: print every K-th step (default 1)\n"
+         "      --torque TAU   sim: torque held over the run ('1,0,...'), '-' one stdin record a step\n"
          "      --keep-going   report a bad record and go on (exit status 1 at the end)\n"
          "      --unbuffered   flush every record\n"
          "  -h, --help         this help\n"
@@ -256,6 +263,17 @@ static void help(void)
 static int looks_numeric(const char *s)
 {
     return s[0] == '-' && (s[1] == '.' || (s[1] >= '0' && s[1] <= '9'));
+}
+
+/* a positive number (real, or whole when integer) for option name */
+static double positive_opt(const char *name, const char *v, int integer)
+{
+    double x;
+    int range = 0;
+    size_t used = dhio_parse(v, v + strlen(v), &x, &range);
+    if (!used || used != strlen(v) || range || !(x > 0) || (integer && (x != floor(x) || x > 1e15)))
+        usage_error("%s needs a positive %s, not '%s'", name, integer ? "whole number" : "number", v);
+    return x;
 }
 
 static const char *opt_value(int argc, char **argv, int *i, const char *name, const char *eq)
@@ -330,6 +348,11 @@ static void parse_options(int argc, char **argv, options *o)
             else if (!strcmp(v, "ignore")) o->limits = LIMITS_IGNORE;
             else usage_error("--limits must be warn, error or ignore, not '%s'", v);
         }
+        else if (IS("--dt")) o->dt = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
+        else if (IS("--time")) o->time = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
+        else if (IS("--steps")) o->steps = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
+        else if (IS("--every")) o->every = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
+        else if (IS("--torque")) o->torque = opt_value(argc, argv, &i, name, eq);
         else usage_error("unknown option '%s'", a);
 #undef FLAG
 #undef IS
@@ -345,6 +368,11 @@ static void check_options(const options *o, const verb *v)
     if (o->tool_axes && !kin) usage_error("--frame applies to jac and rank only");
     if ((o->task || o->tol != DH_RANK_TOL) && strcmp(n, "rank")) usage_error("--task and --tol apply to rank only");
     if (o->christoffel && strcmp(n, "dyn")) usage_error("--christoffel applies to dyn only");
+    int dyn = !strcmp(n, "dyn") || !strcmp(n, "id") || !strcmp(n, "fd") || !strcmp(n, "sim");
+    if (o->rigid && !dyn) usage_error("--rigid applies to dyn, id, fd and sim only");
+    if ((o->dt || o->time || o->steps || o->every || o->torque) && strcmp(n, "sim"))
+        usage_error("--dt, --time, --steps, --every and --torque apply to sim only");
+    if (o->time && o->steps) usage_error("give --time or --steps, not both");
     if (!strcmp(n, "info") && o->nvalues) usage_error("info takes no values");
 }
 
@@ -537,6 +565,7 @@ int main(int argc, char **argv)
     }
     if (fflush(stdout) || ferror(stdout)) write_failed();
     dh_out_free(&out);
+    if (c.teardown) c.teardown(&c);
     dh_kin_free(c.k);
     dh_rank_free(c.r);
     free(c.J); free(c.T); free(rec); free(deg); free(o.values);
