@@ -13,8 +13,8 @@
 /* what the dynamics verbs keep for a stream (ctx.dyn) */
 typedef struct {
     dh_dyn *w;
-    double *D, *C, *g, *cube, *v, *v2;    /* n*n, n*n, n, n^3, n, n */
-    double *sim;                          /* 5n: q qd tau, and 2n to print */
+    double *D, *C, *g, *cube, *v;         /* n*n, n*n, n, n^3, n */
+    double *sim;                          /* 3n: q qd tau */
 } dynv;
 
 static void teardown_dyn(ctx *c)
@@ -44,7 +44,7 @@ static int setup_dyn(ctx *c)
     size_t nn = (size_t)n * n;
     if (d) {
         d->w = dh_dyn_alloc(m);
-        d->D = calloc(2 * nn + nn * n + 8 * (size_t)n, sizeof(double));
+        d->D = calloc(2 * nn + nn * n + 5 * (size_t)n, sizeof(double));
     }
     if (!d || !d->w || !d->D) {
         if (d) { dh_dyn_free(d->w); free(d); }
@@ -55,8 +55,7 @@ static int setup_dyn(ctx *c)
     d->cube = d->C + nn;
     d->g = d->cube + nn * n;
     d->v = d->g + n;
-    d->v2 = d->v + n;
-    d->sim = d->v2 + n;
+    d->sim = d->v + n;
     c->dyn = d;
     c->teardown = teardown_dyn;
     return 0;
@@ -68,13 +67,6 @@ static int fail(ctx *c, int err)
              ? "mass matrix is not positive definite at this configuration (no forward dynamics)"
              : "result is not finite");
     return -1;
-}
-
-/* --deg: revolute rates and accelerations print in degrees as they were read */
-static void to_deg(const dh_model *m, const options *o, const double *x, double *out)
-{
-    for (int k = 0; k < m->nq; k++)
-        out[k] = x[k] * (o->deg && m->q_revolute[k] ? 180 / M_PI : 1);
 }
 
 static int eval_dyn(ctx *c, const double *rec, dh_item *it)
@@ -114,25 +106,20 @@ static int eval_fd(ctx *c, const double *rec, dh_item *it)
     dynv *d = c->dyn;
     int n = m->nq, st;
     if ((st = dh_forward(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v))) return fail(c, st);
-    to_deg(m, c->o, d->v, d->v2);
-    it[0] = (dh_item){ .key = "qdd", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->v2 };
+    it[0] = (dh_item){ .key = "qdd", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->v };
     return 1;
 }
 
 /* ---- sim ---- */
 
-/* the record t q qd energy drift; q and qd in degrees with --deg */
-static int sim_emit(ctx *c, double t, const double *q, const double *qd, double E, double E0,
-                    double *buf)
+/* the record t q qd energy drift (SI units and radians, as every output) */
+static int sim_emit(ctx *c, double t, const double *q, const double *qd, double E, double E0)
 {
-    const dh_model *m = c->m;
-    int n = m->nq;
-    to_deg(m, c->o, q, buf);
-    to_deg(m, c->o, qd, buf + n);
+    int n = c->m->nq;
     dh_item it[5] = {
         { .key = "t", .kind = DH_ITEM_NUMBER, .x = t },
-        { .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = buf },
-        { .key = "qd", .kind = DH_ITEM_VECTOR, .cols = n, .v = buf + n },
+        { .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = q },
+        { .key = "qd", .kind = DH_ITEM_VECTOR, .cols = n, .v = qd },
         { .key = "energy", .kind = DH_ITEM_NUMBER, .x = E },
         { .key = "drift", .kind = DH_ITEM_NUMBER, .x = E - E0 },
     };
@@ -163,7 +150,7 @@ static int run_sim(ctx *c)
     const options *o = c->o;
     dynv *d = c->dyn;
     int n = m->nq, st, per_step = o->torque && !strcmp(o->torque, "-");
-    double *q = d->sim, *qd = q + n, *tau = qd + n, *buf = tau + n;
+    double *q = d->sim, *qd = q + n, *tau = qd + n;
     dh_reader rd;
     int have_reader = 0, blank = 0;
     memset(tau, 0, sizeof(double) * n);
@@ -222,7 +209,7 @@ static int run_sim(ctx *c)
     long every = o->every > 0 ? o->every : 1;
     double E0 = dh_energy(m, q, qd, o->rigid, d->w, NULL, NULL);
     if (!isfinite(E0)) { snprintf(c->err, sizeof c->err, "initial state: energy is not finite"); status = EXIT_RECORD; goto done; }
-    if (sim_emit(c, 0, q, qd, E0, E0, buf)) { status = EXIT_USAGE; goto done; }
+    if (sim_emit(c, 0, q, qd, E0, E0)) { status = EXIT_USAGE; goto done; }
     for (long i = 1; steps < 0 || i <= steps; i++) {
         if (per_step) {
             int r;
@@ -246,7 +233,7 @@ static int run_sim(ctx *c)
         }
         if (i % every && i != steps) continue;
         double E = dh_energy(m, q, qd, o->rigid, d->w, NULL, NULL);
-        if (sim_emit(c, i * dt, q, qd, E, E0, buf)) { status = EXIT_USAGE; goto done; }
+        if (sim_emit(c, i * dt, q, qd, E, E0)) { status = EXIT_USAGE; goto done; }
     }
 done:
     if (have_reader) dh_reader_free(&rd);
