@@ -13,6 +13,7 @@
 enum { EXIT_RECORD = 1, EXIT_USAGE = 2, EXIT_ROBOT = 3 };
 
 enum { LIMITS_WARN, LIMITS_ERROR, LIMITS_IGNORE };
+enum { POSE_MATRIX, POSE_QUAT, POSE_POSITION };    /* ik --pose */
 
 typedef struct {
     const char *verb, *robot;
@@ -23,6 +24,15 @@ typedef struct {
     long steps, every;      /* sim: step count (0 = from time), print every k-th step */
     const char *torque;     /* sim: "T1,...,Tn" held, "-" one stdin record per step, NULL zero */
     int task;               /* 0 = the robot file's */
+    /* ik, scan (verbs_ik.c) */
+    int pose;               /* ik: the target's form, enum below */
+    int iterations, restarts;   /* ik: per start (0: default), random starts (-1: default) */
+    double residual;        /* ik: success threshold (0: default) */
+    long long seed;         /* ik, scan: random generator seed (-1: default 1) */
+    long grid, samples;     /* scan: points per coordinate, or random samples */
+    int singular_only;      /* scan */
+    char **ranges;          /* scan: the --range arguments, qI=LO:HI */
+    int nranges;
     char **values;
     int nvalues;
 } options;
@@ -63,6 +73,13 @@ struct ctx {
     /* write one output record (run verbs); nonzero on failure, with errno set */
     int (*emit)(ctx *c, const dh_item *items, int n);
     void *emit_state;
+    /* records that are not groups of nq values (ik: a pose, then optionally a seed q):
+     * setup sets rec_min and rec_max values per record, and rec_q where a q starts (for
+     * --deg); eval finds the count of the current record in nvals */
+    int rec_min, rec_max, rec_q, nvals;
+    /* set by eval: the record was output but counts as failed (ik: target not reached);
+     * err says why; the stream goes on, and the exit status is 1 at the end (soft_failed) */
+    int soft_fail, soft_failed;
     /* set by a verb's setup: frees what it allocated (main calls it at the end) */
     void (*teardown)(ctx *c);
 };
@@ -70,6 +87,7 @@ struct ctx {
 
 /* the verbs, one module per family */
 extern const verb verb_info, verb_fk, verb_jac, verb_rank;
+extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 
 #endif

@@ -51,6 +51,7 @@ static void usage_error(const char *fmt, ...)
 
 static const verb *const verbs[] = {
     &verb_info, &verb_fk, &verb_jac, &verb_rank,
+    &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
 };
 
@@ -253,6 +254,16 @@ static void help(void)
          "      --every K      sim: print every K-th step (default 1)\n"
          "      --torque TAU   sim: torque held over the run ('1,0,...'), '-' one stdin record a step\n"
          "      --keep-going   report a bad record and go on (exit status 1 at the end)\n"
+         "      --pose FORM    ik: the target as matrix (fk's 16 numbers, default), quat\n"
+         "                     (x y z qw qx qy qz) or position (x y z)\n"
+         "      --residual X   ik: success when the pose error is at most X (default 1e-10)\n"
+         "      --iterations N ik: iterations per start (default 200)\n"
+         "      --restarts N   ik: random starts after the seed and named configurations (50)\n"
+         "      --seed N       ik, scan: random generator seed (default 1)\n"
+         "      --grid N       scan: N points per coordinate (default: 1000 random samples)\n"
+         "      --samples N    scan: N seeded random samples\n"
+         "      --range qI=LO:HI  scan: range of coordinate I (default its limits)\n"
+         "      --singular-only   scan: only the singular samples (rank < full at --tol)\n"
          "      --unbuffered   flush every record\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
@@ -288,8 +299,11 @@ static void parse_options(int argc, char **argv, options *o)
     memset(o, 0, sizeof *o);
     o->format = -1;
     o->tol = DH_RANK_TOL;
+    o->restarts = -1;
+    o->seed = -1;
     o->values = calloc((size_t)argc, sizeof *o->values);
-    if (!o->values) die(EXIT_USAGE, "out of memory");
+    o->ranges = calloc((size_t)argc, sizeof *o->ranges);
+    if (!o->values || !o->ranges) die(EXIT_USAGE, "out of memory");
     int positional = 0, dashdash = 0;
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
@@ -323,6 +337,36 @@ static void parse_options(int argc, char **argv, options *o)
         FLAG("--rigid", rigid)
         FLAG("--unbuffered", unbuffered)
         FLAG("--keep-going", keep_going)
+        FLAG("--singular-only", singular_only)
+        else if (IS("--pose")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!strcmp(v, "matrix")) o->pose = POSE_MATRIX;
+            else if (!strcmp(v, "quat")) o->pose = POSE_QUAT;
+            else if (!strcmp(v, "position")) o->pose = POSE_POSITION;
+            else usage_error("--pose must be matrix, quat or position, not '%s'", v);
+        }
+        else if (IS("--residual")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            int range = 0;
+            size_t used = dhio_parse(v, v + strlen(v), &o->residual, &range);
+            if (!used || used != strlen(v) || range || !(o->residual > 0) || !isfinite(o->residual))
+                usage_error("--residual needs a positive number, not '%s'", v);
+        }
+        else if (IS("--iterations") || IS("--restarts") || IS("--seed") || IS("--grid") || IS("--samples")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            char *end;
+            errno = 0;
+            long long x = strtoll(v, &end, 10);
+            int zero_ok = IS("--restarts") || IS("--seed");
+            if (end == v || *end || errno || x < (zero_ok ? 0 : 1) || (!IS("--seed") && x > 1000000000))
+                usage_error("%s needs a whole number %s, not '%s'", name, zero_ok ? ">= 0" : ">= 1", v);
+            if (IS("--iterations")) o->iterations = (int)x;
+            else if (IS("--restarts")) o->restarts = (int)x;
+            else if (IS("--seed")) o->seed = x;
+            else if (IS("--grid")) o->grid = (long)x;
+            else o->samples = (long)x;
+        }
+        else if (IS("--range")) o->ranges[o->nranges++] = (char *)opt_value(argc, argv, &i, name, eq);
         else if (IS("--frame")) {
             const char *v = opt_value(argc, argv, &i, name, eq);
             if (!strcmp(v, "tool")) o->tool_axes = 1;
@@ -366,7 +410,15 @@ static void check_options(const options *o, const verb *v)
     int kin = !strcmp(n, "jac") || !strcmp(n, "rank");
     if (o->all && strcmp(n, "fk")) usage_error("--all applies to fk only");
     if (o->tool_axes && !kin) usage_error("--frame applies to jac and rank only");
-    if ((o->task || o->tol != DH_RANK_TOL) && strcmp(n, "rank")) usage_error("--task and --tol apply to rank only");
+    int ik = !strcmp(n, "ik"), scan = !strcmp(n, "scan");
+    if ((o->task || o->tol != DH_RANK_TOL) && strcmp(n, "rank") && !ik && !scan) usage_error("--task and --tol apply to rank only");
+    if (o->tol != DH_RANK_TOL && ik) usage_error("--tol applies to rank and scan; ik's tolerance is --residual");
+    if ((o->pose || o->residual || o->iterations || o->restarts >= 0) && !ik)
+        usage_error("--pose, --residual, --iterations and --restarts apply to ik only");
+    if (o->seed >= 0 && !ik && !scan) usage_error("--seed applies to ik and scan only");
+    if ((o->grid || o->samples || o->nranges || o->singular_only) && !scan)
+        usage_error("--grid, --samples, --range and --singular-only apply to scan only");
+    if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
     if (o->christoffel && strcmp(n, "dyn")) usage_error("--christoffel applies to dyn only");
     int dyn = !strcmp(n, "dyn") || !strcmp(n, "id") || !strcmp(n, "fd") || !strcmp(n, "sim");
     if (o->rigid && !dyn) usage_error("--rigid applies to dyn, id, fd and sim only");
@@ -430,11 +482,18 @@ static int emit_record(ctx *c, const dh_item *items, int n)
     return 0;
 }
 
+/* the count of values is one the verb takes; notes it in c->nvals */
+static int count_ok(ctx *c, int got, int nrec)
+{
+    c->nvals = got;
+    return got == nrec || (c->rec_min && got == c->rec_min);
+}
+
 /* returns 0, or 1 when the record failed (message printed) */
 static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
 {
     const dh_model *m = c->m;
-    if (c->o->limits != LIMITS_IGNORE)
+    if (c->o->limits != LIMITS_IGNORE && !c->rec_max)
         for (int q = 0; q < m->nq; q++) {
             if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
             double u = (m->q_revolute[q] && c->o->deg) ? 180 / M_PI : 1;
@@ -454,6 +513,12 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
     }
     (void)out;
     if (emit_record(c, items, n)) write_failed();
+    if (c->soft_fail) {
+        /* output whole, yet failed (ik: target not reached): report, go on, exit 1 at the end */
+        c->soft_fail = 0;
+        c->soft_failed = 1;
+        record_msg("%s: %s\n", where, c->err);
+    }
     return 0;
 }
 
@@ -507,6 +572,16 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s: %s\n", o.robot, c.err);
         exit(EXIT_USAGE);
     }
+    if (c.rec_max) {
+        /* the verb's own record layout (ik): --deg applies to the q at rec_q only */
+        nrec = c.rec_max;
+        free(rec); free(deg);
+        rec = calloc((size_t)nrec + 1, sizeof *rec);
+        deg = calloc((size_t)nrec + 1, 1);
+        if (!rec || !deg) die(EXIT_USAGE, "out of memory");
+        for (int q = 0; q < m->nq && o.deg && c.rec_q >= 0 && c.rec_q + q < nrec; q++)
+            deg[c.rec_q + q] = (unsigned char)m->q_revolute[q];
+    }
     int status = 0;
     char msg[256];
     if (v->run) {
@@ -530,7 +605,7 @@ int main(int argc, char **argv)
         free(line);
         /* the same form as every message about this record: "command line: msg" */
         if (got < 0) { record_msg("command line: %s\n", msg); exit(EXIT_RECORD); }
-        if (got != nrec) { record_msg("command line: expected %d values, got %d\n", nrec, got); exit(EXIT_RECORD); }
+        if (!count_ok(&c, got, nrec)) { record_msg("command line: expected %d values, got %d\n", nrec, got); exit(EXIT_RECORD); }
         status = run_record(&c, v, &out, rec, "command line");
     } else {
         dh_reader rd;
@@ -551,7 +626,7 @@ int main(int argc, char **argv)
                 int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
                 if (blank) continue;
                 if (got < 0) { record_msg("%s: %s\n", where, msg); bad = 1; }
-                else if (got != nrec) {
+                else if (!count_ok(&c, got, nrec)) {
                     record_msg("%s: expected %d values, got %d\n", where, nrec, got);
                     bad = 1;
                 } else bad = run_record(&c, v, &out, rec, where);
@@ -563,12 +638,13 @@ int main(int argc, char **argv)
         }
         dh_reader_free(&rd);
     }
+    if (c.soft_failed && !status) status = EXIT_RECORD;
     if (fflush(stdout) || ferror(stdout)) write_failed();
     dh_out_free(&out);
     if (c.teardown) c.teardown(&c);
     dh_kin_free(c.k);
     dh_rank_free(c.r);
-    free(c.J); free(c.T); free(rec); free(deg); free(o.values);
+    free(c.J); free(c.T); free(rec); free(deg); free(o.values); free(o.ranges);
     dh_free(m);
     return status;
 }

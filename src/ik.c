@@ -1,0 +1,506 @@
+/* ik.c - Levenberg-Marquardt inverse kinematics inside the joint limits, with restarts;
+ * geometric singularity classes of six-joint arms. */
+#include "ik.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct dh_ik {
+    int nq;
+    dh_kin *k;
+    double *J;              /* (6 x nq) */
+    double *Jt;             /* (6 x nq) task rows, frozen columns zeroed */
+    double *A;              /* (max(6, nq)^2) normal matrix, then its Cholesky factor */
+    double *y;              /* (max(6, nq)) */
+    double *q, *qn, *dq, *qbest, *qstart;   /* (nq) */
+    int *frozen;            /* (nq) */
+    int *wrap;              /* (nq) 1 when q may move by 2 pi (revolute, integer coefficients) */
+    double L;
+};
+
+/* ---- small math ---- */
+
+double dhu_rand(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return (double)(z >> 11) * 0x1.0p-53;
+}
+
+void dhu_rot_log(const double R[9], double w[3])
+{
+    double v[3] = { (R[7] - R[5]) / 2, (R[2] - R[6]) / 2, (R[3] - R[1]) / 2 };
+    double c = (R[0] + R[4] + R[8] - 1) / 2;
+    double s = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (c > 1) c = 1;
+    if (c < -1) c = -1;
+    double th = atan2(s, c);
+    if (c > -0.99) {
+        /* theta / sin(theta) -> 1 as theta -> 0 */
+        double f = s > 1e-300 ? th / s : 1;
+        for (int i = 0; i < 3; i++) w[i] = f * v[i];
+        return;
+    }
+    /* near pi: R ~ 2 a a^T - I, so a a^T = (R + I) / 2; take the largest column */
+    int j = 0;
+    for (int i = 1; i < 3; i++) if (R[4 * i] > R[4 * j]) j = i;
+    double a[3];
+    /* column j of (R + R^T)/2 - c I equals (1 - c) a_j a, exactly so near pi */
+    for (int i = 0; i < 3; i++) a[i] = (R[3 * i + j] + R[3 * j + i]) / 2 - (i == j ? c : 0);
+    double n = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (int i = 0; i < 3; i++) a[i] /= n;
+    if (a[0] * v[0] + a[1] * v[1] + a[2] * v[2] < 0) for (int i = 0; i < 3; i++) a[i] = -a[i];
+    for (int i = 0; i < 3; i++) w[i] = th * a[i];
+}
+
+int dhu_quat_to_rot(const double qt[4], double R[9])
+{
+    double n = sqrt(qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3]);
+    if (!(n > 0) || !isfinite(n)) return 1;
+    double w = qt[0] / n, x = qt[1] / n, y = qt[2] / n, z = qt[3] / n;
+    R[0] = 1 - 2 * (y * y + z * z); R[1] = 2 * (x * y - w * z);     R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z);     R[4] = 1 - 2 * (x * x + z * z); R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y);     R[7] = 2 * (y * z + w * x);     R[8] = 1 - 2 * (x * x + y * y);
+    return 0;
+}
+
+void dhu_pose_error(const dh_frame *t, const dh_frame *f, double e[6])
+{
+    double Re[9];   /* R_t R_f^T */
+    for (int i = 0; i < 3; i++) {
+        e[i] = t->p[i] - f->p[i];
+        for (int j = 0; j < 3; j++)
+            Re[3 * i + j] = t->R[3 * i] * f->R[3 * j] + t->R[3 * i + 1] * f->R[3 * j + 1] + t->R[3 * i + 2] * f->R[3 * j + 2];
+    }
+    dhu_rot_log(Re, e + 3);
+}
+
+/* A (n x n, symmetric positive definite) x = b by Cholesky, in place: A is overwritten by
+ * its factor, b by x. returns 1 when A is not positive definite. */
+static int chol_solve(int n, double *A, double *b)
+{
+    for (int j = 0; j < n; j++) {
+        double d = A[j * n + j];
+        for (int k = 0; k < j; k++) d -= A[j * n + k] * A[j * n + k];
+        if (!(d > 0)) return 1;
+        d = sqrt(d);
+        A[j * n + j] = d;
+        for (int i = j + 1; i < n; i++) {
+            double s = A[i * n + j];
+            for (int k = 0; k < j; k++) s -= A[i * n + k] * A[j * n + k];
+            A[i * n + j] = s / d;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        double s = b[i];
+        for (int k = 0; k < i; k++) s -= A[i * n + k] * b[k];
+        b[i] = s / A[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+        double s = b[i];
+        for (int k = i + 1; k < n; k++) s -= A[k * n + i] * b[k];
+        b[i] = s / A[i * n + i];
+    }
+    return 0;
+}
+
+double dh_arm_length(const dh_model *m)
+{
+    double L = 0;
+    for (int i = 0; i < m->nlink; i++) L += fabs(m->link_a[i]) + fabs(m->link_d0[i]);
+    L += sqrt(m->tool.p[0] * m->tool.p[0] + m->tool.p[1] * m->tool.p[1] + m->tool.p[2] * m->tool.p[2]);
+    return L > 0 ? L : 1;
+}
+
+/* ---- workspace ---- */
+
+dh_ik *dh_ik_alloc(const dh_model *m)
+{
+    dh_ik *w = calloc(1, sizeof *w);
+    if (!w) return NULL;
+    size_t n = (size_t)m->nq, big = n > 6 ? n : 6;
+    w->nq = m->nq;
+    w->k = dh_kin_alloc(m);
+    w->J = calloc(6 * n, sizeof(double));
+    w->Jt = calloc(6 * n, sizeof(double));
+    w->A = calloc(big * big, sizeof(double));
+    w->y = calloc(big, sizeof(double));
+    w->q = calloc(5 * n, sizeof(double));
+    w->frozen = calloc(2 * n, sizeof(int));
+    if (!w->k || !w->J || !w->Jt || !w->A || !w->y || !w->q || !w->frozen) { dh_ik_free(w); return NULL; }
+    w->qn = w->q + n; w->dq = w->q + 2 * n; w->qbest = w->q + 3 * n; w->qstart = w->q + 4 * n;
+    w->wrap = w->frozen + n;
+    for (int q = 0; q < m->nq; q++) w->wrap[q] = m->q_revolute[q];
+    for (int t = 0; t < m->nterm; t++)
+        if (m->term_coef[t] != floor(m->term_coef[t])) w->wrap[m->term_q[t]] = 0;
+    w->L = dh_arm_length(m);
+    return w;
+}
+
+void dh_ik_free(dh_ik *w)
+{
+    if (!w) return;
+    dh_kin_free(w->k);
+    free(w->J); free(w->Jt); free(w->A); free(w->y); free(w->q); free(w->frozen);
+    free(w);
+}
+
+int dh_ik_task(const dh_model *m, int task)
+{
+    if (task) return task;
+    if (m->task != DH_TASK_ALL) return m->task;
+    if (m->nq < 6) return DH_TX | DH_TY | DH_TZ;
+    return DH_TASK_ALL;
+}
+
+void dh_ik_defaults(const dh_model *m, dh_ik_opts *o)
+{
+    o->task = dh_ik_task(m, 0);
+    o->max_iter = DH_IK_ITER;
+    o->restarts = DH_IK_RESTARTS;
+    o->configs = 1;
+    o->tol = DH_IK_TOL;
+    o->seed = 1;
+}
+
+/* ---- the solver ---- */
+
+static void clamp(const dh_model *m, double *q)
+{
+    for (int i = 0; i < m->nq; i++)
+        if (m->has_limit[i]) {
+            if (q[i] < m->q_lo[i]) q[i] = m->q_lo[i];
+            if (q[i] > m->q_hi[i]) q[i] = m->q_hi[i];
+        }
+}
+
+/* squared norm of the task rows of the pose error at q; e (6) filled */
+static double error_at(const dh_model *m, const dh_frame *t, int task, dh_ik *w, const double *q, double *e)
+{
+    dh_fk(m, q, w->k);
+    dhu_pose_error(t, &w->k->tool, e);
+    double s = 0;
+    for (int r = 0; r < 6; r++) if (task & (1 << r)) s += e[r] * e[r];
+    return s;
+}
+
+/* the damped step for the task rows of J (Jt: m x n), unfrozen columns only, into w->dq */
+static int lm_step(int m, int n, const double *Jt, const double *e, double lam, dh_ik *w)
+{
+    double *A = w->A, *y = w->y;
+    if (m <= n) {
+        /* (J J^T + lam I) y = e, dq = J^T y */
+        for (int i = 0; i < m; i++) {
+            for (int j = 0; j <= i; j++) {
+                double s = 0;
+                for (int k = 0; k < n; k++) s += Jt[i * n + k] * Jt[j * n + k];
+                A[i * m + j] = A[j * m + i] = s;
+            }
+            A[i * m + i] += lam;
+            y[i] = e[i];
+        }
+        if (chol_solve(m, A, y)) return 1;
+        for (int k = 0; k < n; k++) {
+            double s = 0;
+            for (int i = 0; i < m; i++) s += Jt[i * n + k] * y[i];
+            w->dq[k] = s;
+        }
+    } else {
+        /* (J^T J + lam I) dq = J^T e */
+        for (int i = 0; i < n; i++) {
+            for (int j = 0; j <= i; j++) {
+                double s = 0;
+                for (int r = 0; r < m; r++) s += Jt[r * n + i] * Jt[r * n + j];
+                A[i * n + j] = A[j * n + i] = s;
+            }
+            A[i * n + i] += lam;
+            double s = 0;
+            for (int r = 0; r < m; r++) s += Jt[r * n + i] * e[r];
+            y[i] = s;
+        }
+        if (chol_solve(n, A, y)) return 1;
+        memcpy(w->dq, y, sizeof(double) * (size_t)n);
+    }
+    return 0;
+}
+
+/* one start from w->q; returns the iterations used; *E the final squared error */
+static int lm_run(const dh_model *m, const dh_frame *t, const dh_ik_opts *o, dh_ik *w, double *E_out)
+{
+    int n = m->nq, task = o->task, rows[6], nr = 0;
+    for (int r = 0; r < 6; r++) if (task & (1 << r)) rows[nr++] = r;
+    double e[6], en[6], et[6], tol2 = o->tol * o->tol;
+    double E = error_at(m, t, task, w, w->q, e);
+    double lam = -1, scale = 1;
+    int it = 0, slow = 0;
+    while (it < o->max_iter && E > tol2 && isfinite(E)) {
+        /* the Jacobian at the accepted q (w->k holds its frames after error_at / accept) */
+        dh_jac_tool(m, w->k, 0, w->J);
+        for (int i = 0; i < nr; i++) {
+            memcpy(w->Jt + i * n, w->J + rows[i] * n, sizeof(double) * (size_t)n);
+            et[i] = e[rows[i]];
+        }
+        if (lam < 0) {
+            double s = 0;
+            for (int i = 0; i < nr * n; i++) s += w->Jt[i] * w->Jt[i];
+            scale = s > 0 ? s / nr : 1;
+            lam = 1e-3 * scale;
+        }
+        double En = INFINITY;
+        for (;;) {
+            /* active set: freeze joints at a limit that the step pushes outward */
+            memset(w->frozen, 0, sizeof(int) * (size_t)n);
+            int bad = 0;
+            for (int pass = 0; pass <= n; pass++) {
+                if (lm_step(nr, n, w->Jt, et, lam, w)) { bad = 1; break; }
+                int more = 0;
+                for (int k = 0; k < n; k++) {
+                    if (w->frozen[k] || !m->has_limit[k]) continue;
+                    if ((w->q[k] <= m->q_lo[k] && w->dq[k] < 0) || (w->q[k] >= m->q_hi[k] && w->dq[k] > 0)) {
+                        w->frozen[k] = more = 1;
+                        for (int i = 0; i < nr; i++) w->Jt[i * n + k] = 0;
+                    }
+                }
+                if (!more) break;
+            }
+            it++;
+            if (!bad) {
+                for (int k = 0; k < n; k++) w->qn[k] = w->q[k] + (w->frozen[k] ? 0 : w->dq[k]);
+                clamp(m, w->qn);
+                En = error_at(m, t, task, w, w->qn, en);
+            }
+            if (!bad && En < E) break;
+            /* restore the frozen columns for the retry */
+            for (int i = 0; i < nr; i++) memcpy(w->Jt + i * n, w->J + rows[i] * n, sizeof(double) * (size_t)n);
+            lam *= 10;
+            if (lam > 1e10 * scale || it >= o->max_iter) {
+                error_at(m, t, task, w, w->q, e);   /* frames back at q */
+                *E_out = E;
+                return it;
+            }
+        }
+        /* accepted */
+        slow = En > E * (1 - 1e-4) ? slow + 1 : 0;
+        memcpy(w->q, w->qn, sizeof(double) * (size_t)n);
+        memcpy(e, en, sizeof e);
+        E = En;
+        lam /= 10;
+        if (lam < 1e-12 * scale) lam = 1e-12 * scale;
+        if (slow >= 8) break;    /* creeping: a local minimum, not a solution */
+    }
+    *E_out = E;
+    return it;
+}
+
+/* revolute coordinates free to turn into (-pi, pi], where the limits allow */
+static void wrap(const dh_model *m, dh_ik *w, double *q)
+{
+    for (int i = 0; i < m->nq; i++) {
+        if (!w->wrap[i]) continue;
+        double v = remainder(q[i], 2 * M_PI);
+        if (v == -M_PI) v = M_PI;
+        if (!m->has_limit[i] || (v >= m->q_lo[i] && v <= m->q_hi[i])) q[i] = v;
+    }
+}
+
+/* eigenvalues of the symmetric A (d x d, overwritten) by cyclic Jacobi rotations, into w */
+static void sym_eig(int d, double *A, double *ev)
+{
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = 0, diag = 0;
+        for (int i = 0; i < d; i++) {
+            diag += A[i * d + i] * A[i * d + i];
+            for (int j = i + 1; j < d; j++) off += A[i * d + j] * A[i * d + j];
+        }
+        if (off <= 1e-32 * diag || off == 0) break;
+        for (int p = 0; p < d; p++)
+            for (int r = p + 1; r < d; r++) {
+                double apr = A[p * d + r];
+                if (apr == 0) continue;
+                double th = (A[r * d + r] - A[p * d + p]) / (2 * apr);
+                double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
+                double c = 1 / sqrt(t * t + 1), s = t * c;
+                for (int k = 0; k < d; k++) {   /* columns p, r */
+                    double akp = A[k * d + p], akr = A[k * d + r];
+                    A[k * d + p] = c * akp - s * akr;
+                    A[k * d + r] = s * akp + c * akr;
+                }
+                for (int k = 0; k < d; k++) {   /* rows p, r */
+                    double apk = A[p * d + k], ark = A[r * d + k];
+                    A[p * d + k] = c * apk - s * ark;
+                    A[r * d + k] = s * apk + c * ark;
+                }
+            }
+    }
+    for (int i = 0; i < d; i++) ev[i] = A[i * d + i];
+}
+
+/* sigma_min / sigma_max of the task rows of J at q */
+static double sigma_ratio(const dh_model *m, int task, dh_ik *w, const double *q)
+{
+    int n = m->nq, nr = 0, rows[6];
+    for (int r = 0; r < 6; r++) if (task & (1 << r)) rows[nr++] = r;
+    dh_fk(m, q, w->k);
+    dh_jac_tool(m, w->k, 0, w->J);
+    int d = nr <= n ? nr : n;
+    double *A = w->A, *ev = w->y;
+    for (int i = 0; i < d; i++)
+        for (int j = 0; j < d; j++) {
+            double s = 0;
+            if (nr <= n) for (int k = 0; k < n; k++) s += w->J[rows[i] * n + k] * w->J[rows[j] * n + k];
+            else for (int r = 0; r < nr; r++) s += w->J[rows[r] * n + i] * w->J[rows[r] * n + j];
+            A[i * d + j] = s;
+        }
+    sym_eig(d, A, ev);
+    double lo = INFINITY, hi = 0;
+    for (int i = 0; i < d; i++) { if (ev[i] < lo) lo = ev[i]; if (ev[i] > hi) hi = ev[i]; }
+    if (!(hi > 0)) return 0;
+    return lo > 0 ? sqrt(lo / hi) : 0;
+}
+
+int dh_ik_solve(const dh_model *m, const dh_frame *t, const double *seed,
+                const dh_ik_opts *o, dh_ik *w, double *q, dh_ik_result *res)
+{
+    int n = m->nq;
+    unsigned long long rng = o->seed;
+    double best = INFINITY, tol2 = o->tol * o->tol;
+    int total = 0, starts = 0, nstart = (seed ? 1 : 0) + (o->configs ? m->nconfig : 0) + o->restarts;
+    memset(res, 0, sizeof *res);
+    if (!seed && !o->configs && o->restarts <= 0) nstart = 1;   /* at least one start: qz */
+    for (int s = 0; s < nstart; s++) {
+        int c = s - (seed ? 1 : 0);
+        if (seed && s == 0) memcpy(w->q, seed, sizeof(double) * (size_t)n);
+        else if (o->configs && c < m->nconfig) memcpy(w->q, m->config_q + (size_t)c * n, sizeof(double) * (size_t)n);
+        else
+            for (int i = 0; i < n; i++) {
+                double u = dhu_rand(&rng), lo, hi;
+                if (m->has_limit[i]) { lo = m->q_lo[i]; hi = m->q_hi[i]; }
+                else if (m->q_revolute[i]) { lo = -M_PI; hi = M_PI; }
+                else { lo = -1; hi = 1; }
+                w->q[i] = lo + u * (hi - lo);
+            }
+        clamp(m, w->q);
+        double E;
+        total += lm_run(m, t, o, w, &E);
+        starts++;
+        if (E < best) { best = E; memcpy(w->qbest, w->q, sizeof(double) * (size_t)n); }
+        if (best <= tol2) break;
+    }
+    memcpy(q, w->qbest, sizeof(double) * (size_t)n);
+    wrap(m, w, q);
+    double e[6];
+    res->residual = sqrt(error_at(m, t, o->task, w, q, e));
+    res->ok = res->residual <= o->tol;
+    res->iterations = total;
+    res->starts = starts;
+    res->sigma_ratio = res->ok ? NAN : sigma_ratio(m, o->task, w, q);
+    return res->ok;
+}
+
+/* ---- singularity classes ---- */
+
+int dh_sing_applies(const dh_model *m)
+{
+    if (m->nq != 6 || m->nlink != 6 || m->nchain != 1) return 0;
+    for (int i = 0; i < 6; i++) {
+        if (m->link_type[i] != DH_REVOLUTE) return 0;
+        if (m->term_first[i + 1] - m->term_first[i] != 1) return 0;
+        if (m->term_q[m->term_first[i]] != i) return 0;
+    }
+    return 1;
+}
+
+/* axis of joint j (0-based): a point and the unit direction */
+static void joint_axis(const dh_model *m, const dh_kin *k, int j, const double **p, const double **z, double zb[3])
+{
+    const dh_frame *f = m->convention == DH_MODIFIED ? &k->frame[j] : j == 0 ? &m->base : &k->frame[j - 1];
+    zb[0] = f->R[2]; zb[1] = f->R[5]; zb[2] = f->R[8];
+    *p = f->p;
+    *z = zb;
+}
+
+static void cross(const double a[3], const double b[3], double c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static double norm(const double a[3]) { return sqrt(dot(a, a)); }
+
+/* the point of line (p1, d1) nearest line (p2, d2); p1 itself when they are parallel */
+static void nearest(const double p1[3], const double d1[3], const double p2[3], const double d2[3], double out[3])
+{
+    double r[3] = { p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2] };
+    double b = dot(d1, d2), den = 1 - b * b, s = 0;
+    if (den > 1e-12) s = (b * dot(d2, r) - dot(d1, r)) / den;
+    for (int i = 0; i < 3; i++) out[i] = p1[i] + s * d1[i];
+}
+
+void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[3])
+{
+    const double *p[6], *z[6];
+    double zb[6][3], c[3];
+    for (int j = 0; j < 6; j++) joint_axis(m, k, j, &p[j], &z[j], zb[j]);
+    /* wrist: axes 4 and 6 parallel */
+    cross(z[3], z[5], c);
+    meas[0] = norm(c);
+    /* elbow: seen along axis 2, axis 2, axis 3 and E in a line */
+    cross(z[1], z[2], c);
+    meas[1] = NAN;
+    if (norm(c) < 1e-9) {
+        double E[3], a[3], b[3];
+        nearest(p[3], z[3], p[4], z[4], E);
+        for (int i = 0; i < 3; i++) { a[i] = p[2][i] - p[1][i]; b[i] = E[i] - p[2][i]; }
+        double da = dot(a, z[1]), db = dot(b, z[1]);
+        for (int i = 0; i < 3; i++) { a[i] -= da * z[1][i]; b[i] -= db * z[1][i]; }
+        double na = norm(a), nb = norm(b);
+        if (na > 1e-9 * L && nb > 1e-9 * L) {
+            cross(a, b, c);
+            meas[1] = fabs(dot(c, z[1])) / (na * nb);
+        }
+    }
+    /* shoulder: W in the plane through axis 1 parallel to axis 2 */
+    cross(z[0], z[1], c);
+    meas[2] = NAN;
+    double nc = norm(c);
+    if (nc > 1e-9) {
+        double W[3], r[3];
+        nearest(p[5], z[5], p[4], z[4], W);
+        for (int i = 0; i < 3; i++) r[i] = W[i] - p[0][i];
+        meas[2] = fabs(dot(r, c)) / (nc * L);
+    }
+}
+
+int dh_sing_class(const double meas[3], int corank)
+{
+    /* the corank least measures (ascending), and any other that vanishes as well */
+    double m[3];
+    for (int i = 0; i < 3; i++) m[i] = isnan(meas[i]) ? INFINITY : meas[i];
+    double sorted[3] = { m[0], m[1], m[2] };
+    for (int i = 0; i < 3; i++)
+        for (int j = i + 1; j < 3; j++)
+            if (sorted[j] < sorted[i]) { double t = sorted[i]; sorted[i] = sorted[j]; sorted[j] = t; }
+    if (corank < 1) corank = 1;
+    if (corank > 3) corank = 3;
+    double t = sorted[corank - 1];
+    if (!(t < DH_SING_NEAR)) t = sorted[0];
+    if (!(sorted[0] < DH_SING_NEAR)) return DH_SING_OTHER;
+    if (t < DH_SING_ZERO) t = DH_SING_ZERO;
+    int bits = 0;
+    for (int i = 0; i < 3; i++) if (m[i] <= t && m[i] < DH_SING_NEAR) bits |= 1 << i;
+    return bits;
+}
+
+const char *dh_sing_name(int bits)
+{
+    static const char *names[16] = {
+        "none", "wrist", "elbow", "elbow+wrist", "shoulder", "shoulder+wrist", "shoulder+elbow",
+        "shoulder+elbow+wrist", "other", "other", "other", "other", "other", "other", "other", "other"
+    };
+    return names[bits & 15];
+}
