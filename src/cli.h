@@ -33,6 +33,13 @@ typedef struct {
     int singular_only;      /* scan */
     char **ranges;          /* scan: the --range arguments, qI=LO:HI */
     int nranges;
+    /* LCM (lcmio.c, verbs_serve.c) */
+    int lcm, quiet;         /* --lcm: publish every record; --quiet: not on stdout */
+    const char *lcm_url;    /* NULL: $LCM_DEFAULT_URL, else LCM's default */
+    const char *channel;    /* results (NULL: DHSOLVE_<VERB>) */
+    const char *listen;     /* serve: joint states (NULL: DHSOLVE_STATE) */
+    double rate;            /* messages/s, 0 unpaced */
+    long count;             /* serve: stop after this many requests (0: never) */
     char **values;
     int nvalues;
 } options;
@@ -82,6 +89,11 @@ struct ctx {
     int soft_fail, soft_failed;
     /* set by a verb's setup: frees what it allocated (main calls it at the end) */
     void (*teardown)(ctx *c);
+    /* serve: the verb that answers; run one record through the stream as main does
+     * (limits, eval, errors, emit), 1 when it failed (message printed); one line on stderr */
+    const verb *target;
+    int (*record)(ctx *c, const verb *v, const double *rec, const char *where);
+    void (*warn)(ctx *c, const char *msg);
 };
 
 
@@ -89,5 +101,6 @@ struct ctx {
 extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
+extern const verb verb_serve;
 
 #endif

@@ -1,6 +1,7 @@
 /* main.c - the command line: options, verbs, the streaming loop.  the only file that
  * prints diagnostics or exits. */
 #include "kin.h"
+#include "lcmio.h"
 #include "model.h"
 #include "numio.h"
 #include "out.h"
@@ -53,6 +54,7 @@ static const verb *const verbs[] = {
     &verb_info, &verb_fk, &verb_jac, &verb_rank,
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
+    &verb_serve,
 };
 
 static const verb *find_verb(const char *name)
@@ -265,6 +267,12 @@ static void help(void)
          "      --range qI=LO:HI  scan: range of coordinate I (default its limits)\n"
          "      --singular-only   scan: only the singular samples (rank < full at --tol)\n"
          "      --unbuffered   flush every record\n"
+         "      --lcm[=URL]    publish every record on LCM as well (default $LCM_DEFAULT_URL)\n"
+         "      --channel CH   LCM channel of the results (default DHSOLVE_<VERB>)\n"
+         "      --rate HZ      publish at most HZ records a second\n"
+         "      --quiet        with --lcm: nothing on stdout\n"
+         "      --listen CH    serve: the joint-state channel (default DHSOLVE_STATE)\n"
+         "      --count N      serve: stop after N requests\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file.\n"
@@ -397,6 +405,19 @@ static void parse_options(int argc, char **argv, options *o)
         else if (IS("--steps")) o->steps = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
         else if (IS("--every")) o->every = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
         else if (IS("--torque")) o->torque = opt_value(argc, argv, &i, name, eq);
+        else if (IS("--lcm")) {
+            o->lcm = 1;
+            if (eq) o->lcm_url = eq + 1;
+            else if (i + 1 < argc && strstr(argv[i + 1], "://")) o->lcm_url = argv[++i];
+        }
+        FLAG("--quiet", quiet)
+        else if (IS("--channel") || IS("--listen")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!v[0]) usage_error("%s needs a channel name", name);
+            *(IS("--channel") ? &o->channel : &o->listen) = v;
+        }
+        else if (IS("--rate")) o->rate = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
+        else if (IS("--count")) o->count = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
         else usage_error("unknown option '%s'", a);
 #undef FLAG
 #undef IS
@@ -426,6 +447,11 @@ static void check_options(const options *o, const verb *v)
         usage_error("--dt, --time, --steps, --every and --torque apply to sim only");
     if (o->time && o->steps) usage_error("give --time or --steps, not both");
     if (!strcmp(n, "info") && o->nvalues) usage_error("info takes no values");
+    int serve = !strcmp(o->verb, "serve");
+    if (!o->lcm && (o->channel || o->rate || o->quiet)) usage_error("--channel, --rate and --quiet apply with --lcm");
+    if (!serve && (o->listen || o->count)) usage_error("--listen and --count apply to serve only");
+    if (serve && o->deg) usage_error("--deg does not apply to serve: joint states are in rad and m");
+    if (o->lcm && !strcmp(n, "info")) usage_error("--lcm does not apply to info");
 }
 
 /* ---- robot file ---- */
@@ -477,7 +503,8 @@ static void record_msg(const char *fmt, ...)
 /* one record to stdout; also the emit hook of run verbs */
 static int emit_record(ctx *c, const dh_item *items, int n)
 {
-    if (dh_out_record(c->emit_state, items, n)) return -1;
+    if (!c->o->quiet && dh_out_record(c->emit_state, items, n)) return -1;
+    if (c->lcm && dhl_publish(c->lcm, items, n)) die(EXIT_USAGE, "LCM: %s", dhl_error(c->lcm));
     if (c->o->unbuffered && fflush(stdout)) return -1;
     return 0;
 }
@@ -522,6 +549,18 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
     return 0;
 }
 
+/* serve's hooks: a record through the stream, and one line on stderr */
+static int record_hook(ctx *c, const verb *v, const double *rec, const char *where)
+{
+    return run_record(c, v, c->emit_state, rec, where);
+}
+
+static void warn_hook(ctx *c, const char *msg)
+{
+    (void)c;
+    record_msg("%s: %s\n", prog, msg);
+}
+
 int main(int argc, char **argv)
 {
     /* a reader that leaves (dhsolve ... | head -1) ends us quietly, as it does cat */
@@ -532,7 +571,16 @@ int main(int argc, char **argv)
     const verb *v = find_verb(o.verb);
     if (!v) usage_error("unknown verb '%s'", o.verb);
     if (!o.robot) usage_error("%s: missing ROBOT file", v->name);
-    check_options(&o, v);
+    /* serve ROBOT VERB: the options are VERB's */
+    const verb *target = NULL;
+    if (v == &verb_serve) {
+        if (o.nvalues != 1) usage_error("serve: usage: dhsolve serve ROBOT VERB --lcm[=URL]");
+        target = find_verb(o.values[0]);
+        if (!target || !target->eval || target->groups < 1)
+            usage_error("serve: '%s' is not a verb that answers joint values", o.values[0]);
+        o.lcm = 1;
+    }
+    check_options(&o, target ? target : v);
     if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
 
     static char obuf[1 << 16];
@@ -568,6 +616,9 @@ int main(int argc, char **argv)
     dh_out_init(&out, stdout, o.format);
     c.emit = emit_record;
     c.emit_state = &out;
+    c.target = target;
+    c.record = record_hook;
+    c.warn = warn_hook;
     if (v->setup && v->setup(&c)) {
         fprintf(stderr, "%s: %s\n", o.robot, c.err);
         exit(EXIT_USAGE);
@@ -581,6 +632,13 @@ int main(int argc, char **argv)
         if (!rec || !deg) die(EXIT_USAGE, "out of memory");
         for (int q = 0; q < m->nq && o.deg && c.rec_q >= 0 && c.rec_q + q < nrec; q++)
             deg[c.rec_q + q] = (unsigned char)m->q_revolute[q];
+    }
+    if (o.lcm) {
+        char err[512], ch[128];
+        if (!(c.lcm = dhl_open(o.lcm_url, err, sizeof err))) die(EXIT_USAGE, "LCM: %s", err);
+        dhl_default_channel((target ? target : v)->name, ch, sizeof ch);
+        if (dhl_publisher(c.lcm, o.channel ? o.channel : ch, m->name, m->nq, (target ? target : v)->name, o.rate))
+            die(EXIT_USAGE, "LCM: %s", dhl_error(c.lcm));
     }
     int status = 0;
     char msg[256];
@@ -642,6 +700,7 @@ int main(int argc, char **argv)
     if (fflush(stdout) || ferror(stdout)) write_failed();
     dh_out_free(&out);
     if (c.teardown) c.teardown(&c);
+    dhl_close(c.lcm);
     dh_kin_free(c.k);
     dh_rank_free(c.r);
     free(c.J); free(c.T); free(rec); free(deg); free(o.values); free(o.ranges);
