@@ -13,6 +13,9 @@ typedef struct {
     dh_frame *frame;        /* (nlink) T_0^i, base transform included */
     dh_frame tool;          /* T_0^tool */
     double *jl;             /* (6 x nlink) scratch: link-joint Jacobian, row-major */
+    double *csa;            /* (nlink x 2) cos, sin of alpha of each link of the model the
+                             * workspace was allocated for (a workspace serves that model only) */
+    double *cst;            /* (nlink x 2) scratch: cos, sin of theta at the last dh_fk */
 } dh_kin;
 
 /* allocates */
