@@ -25,6 +25,8 @@
  * l1 < l2 < ... <= i that use q_k, all built from the frames at q.  when q_k enters a chain
  * only at its first moving link the whole chain moves rigidly and D (inner products of
  * Jacobian columns, rotated together) does not change: dD/dq_k = 0 exactly, no sample.
+ * likewise the entries d_ab whose columns a, b both turn with the last link that uses q_k
+ * keep their value; they are not evaluated and their derivative is exactly 0.
  */
 #include <math.h>
 #include <stdio.h>
@@ -47,6 +49,8 @@ struct dh_dyn {
     double *qs, *vs, *a, *accq, *accv;  /* (n) runge-kutta stages */
     int *aff;           /* (n x nchain) first link of chain c that moves with q_k, else chain end */
     int *dzero;         /* (n) D does not depend on q_k */
+    unsigned char *rot; /* (n x nchain x n) coordinate a turns rigidly with the last link of
+                         * chain c that uses q_k: entries (a, b) both marked do not change */
     double *hrev;       /* (n) revolute step 2^-10 / c_k */
     int *col_first;     /* (nlink + 1) coordinates that move link i: col[col_first[i] ..) */
     int *col;           /* ascending within a link */
@@ -152,6 +156,7 @@ void dh_dyn_free(dh_dyn *w)
     free(w->aff);
     free(w->col_first);
     free(w->col);
+    free(w->rot);
     free(w);
 }
 
@@ -172,7 +177,8 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->aff = calloc((size_t)n * nc + n + n + 1, sizeof(int));
     w->col_first = calloc((size_t)L + 1, sizeof(int));
     w->col = calloc((size_t)L * n + 1, sizeof(int));
-    if (!w->kin || !w->kp || !w->J || !w->aff || !w->col_first || !w->col) {
+    w->rot = calloc((size_t)n * nc * n + 1, 1);
+    if (!w->kin || !w->kp || !w->J || !w->aff || !w->col_first || !w->col || !w->rot) {
         dh_dyn_free(w);
         return NULL;
     }
@@ -212,6 +218,19 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
             if (sum > pk) pk = sum;
         }
         w->dzero[k] = zero;
+        /* columns of coordinates used only from the last link l that uses q_k on turn with
+         * everything after l (joint l's own axis is fixed by its motion): their inner
+         * products, and so those entries of D, stay as they are */
+        for (int c = 0; c < nc; c++) {
+            int last = -1;
+            for (int l = m->chain_first[c]; l < m->chain_first[c + 1]; l++)
+                if (link_uses(m, l, k)) last = l;
+            if (last < 0) continue;
+            for (int a = 0; a < n; a++) {
+                int f = first_use(m, c, a);
+                w->rot[((size_t)k * nc + c) * n + a] = f < m->chain_first[c + 1] && f >= last;
+            }
+        }
         double c = 1;
         while (c < pk) c *= 2;
         w->hrev[k] = ldexp(1.0, -10) / c;
@@ -234,7 +253,8 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
 }
 
 /* add the (upper triangle) mass-matrix contribution of link l; needs dh_fk */
-static void mass_link(const dh_model *m, dh_dyn *w, dh_kin *kin, int l, double *D)
+static void mass_link(const dh_model *m, dh_dyn *w, dh_kin *kin, int l, const unsigned char *rot,
+                      double *D)
 {
     if (!link_has_inertia(m, l)) return;
     int n = w->n;
@@ -262,21 +282,26 @@ static void mass_link(const dh_model *m, dh_dyn *w, dh_kin *kin, int l, double *
         double u0 = Ib[0] * wa0 + Ib[1] * wa1 + Ib[2] * wa2;
         double u1 = Ib[3] * wa0 + Ib[4] * wa1 + Ib[5] * wa2;
         double u2 = Ib[6] * wa0 + Ib[7] * wa1 + Ib[8] * wa2;
+        int ra = rot && rot[a];
         for (int y = x; y < ncol; y++) {
             int b = col[y];
+            if (ra && rot[b]) continue;
             D[a * n + b] += ml * (va0 * J[b] + va1 * J[n + b] + va2 * J[2 * n + b])
                           + u0 * J[3 * n + b] + u1 * J[4 * n + b] + u2 * J[5 * n + b];
         }
     }
 }
 
-/* upper triangle of the links start[c] .. end of chain c (NULL: all), frames from kin */
-static void mass_links(const dh_model *m, dh_kin *kin, const int *start, dh_dyn *w, double *D)
+/* upper triangle of the links start[c] .. end of chain c (NULL: all), frames from kin;
+ * rot (NULL: none) leaves out the entries that a perturbation cannot change */
+static void mass_links(const dh_model *m, dh_kin *kin, const int *start, const unsigned char *rot,
+                       dh_dyn *w, double *D)
 {
-    memset(D, 0, sizeof(double) * (size_t)w->n * w->n);
+    int n = w->n;
+    memset(D, 0, sizeof(double) * (size_t)n * n);
     for (int c = 0; c < w->nchain; c++)
         for (int l = start ? start[c] : m->chain_first[c]; l < m->chain_first[c + 1]; l++)
-            mass_link(m, w, kin, l, D);
+            mass_link(m, w, kin, l, rot ? rot + (size_t)c * n : NULL, D);
 }
 
 static void mirror(int n, double *D)
@@ -296,7 +321,7 @@ int dh_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *D)
 {
     int n = w->n;
     dh_fk(m, q, w->kin);
-    mass_links(m, w->kin, NULL, w, D);
+    mass_links(m, w->kin, NULL, NULL, w, D);
     mirror(n, D);
     if (!rigid)
         for (int k = 0; k < n; k++) D[k * n + k] += motor_inertia(m, k);
@@ -407,15 +432,16 @@ static void stencil(const dh_model *m, const double *q, int k, int pot, dh_dyn *
 {
     int n = w->n, nf = pot ? 1 : n * n;
     const int *start = w->aff + k * w->nchain;
+    const unsigned char *rot = w->rot + (size_t)k * w->nchain * n;
     double h = step_of(m, w, q, k), *s1 = w->s1, *s2 = w->s2;
     int npt = m->q_revolute[k] ? 2 : 1;
     for (int j = 1; j <= npt; j++) {
         perturb(m, w, k, j * h);
         if (pot) s1[0] = pot_links(m, w->kp, start, w);
-        else mass_links(m, w->kp, start, w, s1);
+        else mass_links(m, w->kp, start, rot, w, s1);
         perturb(m, w, k, -j * h);
         if (pot) s2[0] = pot_links(m, w->kp, start, w);
-        else mass_links(m, w->kp, start, w, s2);
+        else mass_links(m, w->kp, start, rot, w, s2);
         if (npt == 1) {
             for (int r = 0; r < nf; r++) out[r] = (s1[r] - s2[r]) / (2 * h);
         } else if (j == 1) {
