@@ -4,6 +4,7 @@ DESTDIR  ?=
 BINDIR   ?= $(PREFIX)/bin
 MANDIR   ?= $(PREFIX)/share/man
 DATADIR  ?= $(PREFIX)/share/dhsolve
+COMPDIR  ?= $(PREFIX)/share/bash-completion/completions
 CC       ?= cc
 CXX      ?= g++
 OPT      ?= -O2
@@ -119,6 +120,24 @@ pydeps: .venv/.stamp
 	@.venv/bin/pip install -q -r scripts/requirements.txt
 	@touch $@
 
+# plots (scripts/plot_*.py): matplotlib into .venv, PNGs from dhsolve pipes into $(BUILD)/plots/
+PLOTS := $(BUILD)/plots
+PY    := .venv/bin/python
+.PHONY: plots
+plots: $(BIN) .venv/.stamp-plots
+	@mkdir -p $(PLOTS)
+	./$(BIN) scan robots/ur5.dh home --range q2=-180:180 --range q3=-180:180 --grid 241 --deg --tol 1e-3 --format csv \
+	  | $(PY) scripts/plot_manipulability.py -o $(PLOTS)/manipulability.png
+	./$(BIN) scan robots/ur5.dh --samples 30000 --tol 1e-3 --format csv \
+	  | $(PY) scripts/plot_workspace.py -o $(PLOTS)/workspace.png --title "UR5 workspace"
+	./$(BIN) sim robots/planar2.dh 1 0.5 0 0 --time 10 --every 10 --format csv \
+	  | DHSOLVE=./$(BIN) $(PY) scripts/plot_trajectory.py --robot robots/planar2.dh -o $(PLOTS)/trajectory.png \
+	    --title "planar2 released from q = (1, 0.5) rad at rest, RK4 dt = 1 ms"
+.venv/.stamp-plots:
+	@test -x $(PY) || python3 -m venv .venv
+	@.venv/bin/pip install -q matplotlib
+	@touch $@
+
 test check: $(BIN) $(TEST_BIN) pydeps
 	@DHSOLVE=./$(BIN) BUILD=$(BUILD) tests/run.sh
 
@@ -128,10 +147,12 @@ install: $(BIN)
 	install -m 644 man/dhsolve.1 $(DESTDIR)$(MANDIR)/man1/dhsolve.1
 	install -m 644 man/dhsolve.5 $(DESTDIR)$(MANDIR)/man5/dhsolve.5
 	install -m 644 robots/*.dh robots/README $(DESTDIR)$(DATADIR)/robots/
+	install -d $(DESTDIR)$(COMPDIR) && sed 's|@ROBOTDIR@|$(DATADIR)/robots|' scripts/dhsolve.bash > $(DESTDIR)$(COMPDIR)/dhsolve
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/dhsolve $(DESTDIR)$(MANDIR)/man1/dhsolve.1 $(DESTDIR)$(MANDIR)/man5/dhsolve.5
 	rm -rf $(DESTDIR)$(DATADIR)
+	rm -f $(DESTDIR)$(COMPDIR)/dhsolve
 
 clean:
 	rm -rf build build-san dhsolve dhsolve-san

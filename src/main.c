@@ -516,6 +516,14 @@ static int count_ok(ctx *c, int got, int nrec)
     return got == nrec || (c->rec_min && got == c->rec_min);
 }
 
+/* "22" or, for a verb that takes two lengths, "16 or 22" (into c->err: why the record failed) */
+static const char *count_text(ctx *c, int nrec)
+{
+    if (c->rec_min) snprintf(c->err, sizeof c->err, "%d or %d", c->rec_min, nrec);
+    else snprintf(c->err, sizeof c->err, "%d", nrec);
+    return c->err;
+}
+
 /* returns 0, or 1 when the record failed (message printed) */
 static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
 {
@@ -663,7 +671,7 @@ int main(int argc, char **argv)
         free(line);
         /* the same form as every message about this record: "command line: msg" */
         if (got < 0) { record_msg("command line: %s\n", msg); exit(EXIT_RECORD); }
-        if (!count_ok(&c, got, nrec)) { record_msg("command line: expected %d values, got %d\n", nrec, got); exit(EXIT_RECORD); }
+        if (!count_ok(&c, got, nrec)) { record_msg("command line: expected %s values, got %d\n", count_text(&c, nrec), got); exit(EXIT_RECORD); }
         status = run_record(&c, v, &out, rec, "command line");
     } else {
         dh_reader rd;
@@ -685,7 +693,7 @@ int main(int argc, char **argv)
                 if (blank) continue;
                 if (got < 0) { record_msg("%s: %s\n", where, msg); bad = 1; }
                 else if (!count_ok(&c, got, nrec)) {
-                    record_msg("%s: expected %d values, got %d\n", where, nrec, got);
+                    record_msg("%s: expected %s values, got %d\n", where, count_text(&c, nrec), got);
                     bad = 1;
                 } else bad = run_record(&c, v, &out, rec, where);
             }

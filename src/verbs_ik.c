@@ -110,8 +110,6 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
     }
     dh_ik_result r;
     dh_ik_solve(m, &t, seed, &w->io, w->ik, w->q, &r);
-    if (c->o->deg)
-        for (int i = 0; i < m->nq; i++) if (m->q_revolute[i]) w->q[i] *= 180 / M_PI;
     if (!r.ok) {
         c->soft_fail = 1;
         int n = snprintf(c->err, sizeof c->err, "target not reached: residual %.3g after %d iterations from %d starts; ",
@@ -136,7 +134,7 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
 typedef struct {
     int vary[DH_MAX_Q];     /* coordinates that vary */
     double lo[DH_MAX_Q], hi[DH_MAX_Q];
-    double q[DH_MAX_Q], qout[DH_MAX_Q], base[DH_MAX_Q];
+    double q[DH_MAX_Q], base[DH_MAX_Q];
     int nvary;
     long long total;
     double L;
@@ -273,10 +271,9 @@ static int run_scan(ctx *c)
                 bits = dh_sing_class(meas, r->full - r->rank);
             } else bits = DH_SING_OTHER;
         }
-        for (int i = 0; i < n; i++) w->qout[i] = w->q[i] * (o->deg && m->q_revolute[i] ? 180 / M_PI : 1);
         dh_item it[8];
         int k = 0;
-        it[k++] = (dh_item){ .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = w->qout };
+        it[k++] = (dh_item){ .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = w->q };
         it[k++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
         it[k++] = (dh_item){ .key = "sigma_min", .kind = DH_ITEM_NUMBER, .x = r->k ? r->sigma[r->k - 1] : 0 };
         it[k++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
