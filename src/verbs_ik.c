@@ -23,6 +23,16 @@ typedef struct {
 
 static const int pose_values[3] = { 16, 7, 3 };
 
+static void teardown_ik(ctx *c)
+{
+    ik_ws *w = c->ext;
+    if (!w) return;
+    dh_ik_free(w->ik);
+    free(w->q);
+    free(w);
+    c->ext = NULL;
+}
+
 static int setup_ik(ctx *c)
 {
     const dh_model *m = c->m;
@@ -30,6 +40,7 @@ static int setup_ik(ctx *c)
     ik_ws *w = calloc(1, sizeof *w);
     if (!w) { snprintf(c->err, sizeof c->err, "out of memory"); return 1; }
     c->ext = w;
+    c->teardown = teardown_ik;
     w->ik = dh_ik_alloc(m);
     w->q = calloc(2 * (size_t)m->nq, sizeof(double));
     if (!w->ik || !w->q) { snprintf(c->err, sizeof c->err, "out of memory"); return 1; }
@@ -163,6 +174,12 @@ static int parse_range(const dh_model *m, const char *s, int deg, double *lo, do
     return (int)i - 1;
 }
 
+static void teardown_scan(ctx *c)
+{
+    free(c->ext);
+    c->ext = NULL;
+}
+
 static int setup_scan(ctx *c)
 {
     const dh_model *m = c->m;
@@ -170,6 +187,7 @@ static int setup_scan(ctx *c)
     scan_ws *w = calloc(1, sizeof *w);
     if (!w) { snprintf(c->err, sizeof c->err, "out of memory"); return 1; }
     c->ext = w;
+    c->teardown = teardown_scan;
     w->L = dh_arm_length(m);
     int n = m->nq, have_base = o->nvalues > 0;
     if (have_base) {
