@@ -3,6 +3,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <system_error>
 
@@ -29,12 +30,212 @@ extern "C" size_t dhio_parse(const char *s, const char *end, double *out, int *r
     return (size_t)(r.ptr - s);
 }
 
+extern "C" size_t dhio_parse_plain(const char *s, const char *end, double *out)
+{
+    const char *p = s;
+    if (p < end && (*p == '+' || *p == '-')) {
+        // '+' as dhio_parse takes it (not before another sign); '-' is from_chars' own
+        if (*p == '+') p++;
+        if (p == end || !((*p >= '0' && *p <= '9') || *p == '.')) return 0;
+    } else if (p == end || !((*p >= '0' && *p <= '9') || *p == '.')) {
+        return 0;
+    }
+    // from here from_chars reads only [-]digits[.digits][(e|E)[+-]digits]: no inf, no nan
+    auto r = std::from_chars(p, end, *out, std::chars_format::general);
+    if (r.ec != std::errc()) return 0;
+    return (size_t)(r.ptr - s);
+}
+
+// ---- shortest round-trip digits, fast path ----
+//
+// std::to_chars(double) costs ~55 ns here (libstdc++ 12), most of a streamed record.  for
+// 2^-45 <= |x| < 2^53 (what kinematics and dynamics print) the three numbers Ryu's digit
+// loop needs (floors of the value and of its two rounding bounds at a decimal scale) are
+// computed exactly in 128-bit integers, m * 5^k >> s, instead of from Ryu's tables; the loop
+// is Ryu's (Ulf Adams, "Ryu: fast float-to-string conversion", PLDI 2018, the general case
+// with trailing-zero tracking), so the digits are the shortest that read back to x and, of
+// those, the nearest, ties to even: the digits libstdc++'s own Ryu gives.  the layout (fixed
+// or scientific, whichever is shorter, fixed on a tie) is that of std::to_chars(first, last,
+// x).  anything else (0, subnormals, tiny, huge) goes to std::to_chars.
+// tests/test_numio.cpp compares the two on random and edge values.
+namespace {
+
+typedef unsigned __int128 u128;
+
+struct pow5_table {
+    u128 v[32];
+    constexpr pow5_table() : v()
+    {
+        v[0] = 1;
+        for (int i = 1; i < 32; i++) v[i] = v[i - 1] * 5;
+    }
+};
+constexpr pow5_table POW5;
+
+// digits and decimal exponent of finite x > 0 (x = digits * 10^exp10); false outside the range
+inline bool shortest(double x, uint64_t *digits, int *exp10)
+{
+    uint64_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    const uint64_t frac = bits & ((1ULL << 52) - 1);
+    const int bexp = (int)((bits >> 52) & 0x7ff);
+    // x = m2 2^(e2 + 2); the bounds are halfway to the neighbours: (mv -+ 2 or 1) 2^e2
+    const int e2 = bexp - 1023 - 52 - 2;
+    if (bexp == 0 || e2 >= -1 || e2 < -99) return false;
+    const uint64_t m2 = (1ULL << 52) | frac;
+    const bool even = (m2 & 1) == 0;               // a bound reads back to x: inclusive
+    const uint64_t mv = 4 * m2, mp = mv + 2, mm = mv - 1 - (frac != 0 || bexp <= 1);
+    // decimal scale 10^k with 10 < 10^k 2^e2 < 100, k = floor(-e2 log10 2) + 2 <= 31: the
+    // bounds are >= 30 apart, so the loop removes at least one digit and the last one removed
+    // rounds; m 5^k < 2^55 5^31 < 2^127 fits; v = m 10^k 2^e2 = m 5^k >> s, s = -e2 - k >= 0
+    const int k = (int)(((uint32_t)-e2 * 78913U) >> 18) + 2;
+    const int s = -e2 - k;
+    const u128 p5 = POW5.v[k], low = ((u128)1 << s) - 1;
+    const u128 Pr = (u128)mv * p5, Pp = (u128)mp * p5, Pm = (u128)mm * p5;
+    uint64_t vr = (uint64_t)(Pr >> s), vp = (uint64_t)(Pp >> s), vm = (uint64_t)(Pm >> s);
+    bool vr_tz = (Pr & low) == 0;                  // vr is the value exactly
+    bool vm_tz = even && (Pm & low) == 0;          // vm is the lower bound exactly, and allowed
+    if (!even && (Pp & low) == 0) vp--;            // the upper bound exactly, not allowed
+    int removed = 0;
+    unsigned last = 0;
+    for (;;) {
+        const uint64_t vp10 = vp / 10, vm10 = vm / 10;
+        if (vp10 <= vm10) break;
+        const uint64_t vr10 = vr / 10;
+        vm_tz &= vm - 10 * vm10 == 0;
+        vr_tz &= last == 0;
+        last = (unsigned)(vr - 10 * vr10);
+        vr = vr10; vp = vp10; vm = vm10;
+        removed++;
+    }
+    if (vm_tz) {
+        for (;;) {
+            const uint64_t vm10 = vm / 10;
+            if (vm - 10 * vm10 != 0) break;
+            const uint64_t vr10 = vr / 10;
+            vr_tz &= last == 0;
+            last = (unsigned)(vr - 10 * vr10);
+            vr = vr10; vp /= 10; vm = vm10;
+            removed++;
+        }
+    }
+    if (vr_tz && last == 5 && vr % 2 == 0) last = 4;   // exactly halfway: to even
+    *digits = vr + ((vr == vm && (!even || !vm_tz)) || last >= 5);
+    *exp10 = removed - k;
+    return true;
+}
+
+const char DIGIT_PAIRS[201] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+const uint64_t POW10[20] = { 1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL, 10000000ULL,
+    100000000ULL, 1000000000ULL, 10000000000ULL, 100000000000ULL, 1000000000000ULL, 10000000000000ULL,
+    100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL, 100000000000000000ULL,
+    1000000000000000000ULL, 10000000000000000000ULL };
+
+// decimal digits of v > 0: log10 from the bit length (1233 / 4096 ~ log10 2), then one compare
+inline int decimal_length(uint64_t v)
+{
+    const int t = ((64 - __builtin_clzll(v)) * 1233) >> 12;
+    return t + (v >= POW10[t]);
+}
+
+// the 8 digits of v < 10^8 into out[0..8): two independent halves, two digits at a time
+inline void put8(uint32_t v, char *out)
+{
+    const uint32_t hi = v / 10000, lo = v % 10000;
+    std::memcpy(out, DIGIT_PAIRS + 2 * (hi / 100), 2);
+    std::memcpy(out + 2, DIGIT_PAIRS + 2 * (hi % 100), 2);
+    std::memcpy(out + 4, DIGIT_PAIRS + 2 * (lo / 100), 2);
+    std::memcpy(out + 6, DIGIT_PAIRS + 2 * (lo % 100), 2);
+}
+
+// exactly n digits of v < 10^n into out[0..n), in place: the digits are written where they
+// stay (reading back a run of narrow stores as one wide load stalls store forwarding)
+inline void put_digits(uint64_t v, char *out, int n)
+{
+    char *p = out + n;
+    while (n >= 8) {
+        const uint64_t q = v / 100000000;
+        put8((uint32_t)(v - q * 100000000), p - 8);
+        v = q;
+        p -= 8;
+        n -= 8;
+    }
+    uint32_t w = (uint32_t)v;
+    while (n >= 2) {
+        const uint32_t q = w / 100;
+        p -= 2;
+        std::memcpy(p, DIGIT_PAIRS + 2 * (w - 100 * q), 2);
+        w = q;
+        n -= 2;
+    }
+    if (n) *--p = (char)('0' + w);
+}
+
+// x = digits 10^e10 laid out as std::to_chars(first, last, x) does; returns chars written
+inline int layout(uint64_t digits, int e10, char *out)
+{
+    const int len = decimal_length(digits);
+    const int sci_exp = e10 + len - 1;
+    const int asci = sci_exp < 0 ? -sci_exp : sci_exp;
+    const int sci_len = len + (len > 1) + 2 + (asci >= 100 ? 3 : 2);
+    const int fixed_len = e10 >= 0 ? len + e10 : -e10 >= len ? 2 - e10 : len + 1;
+    char *p = out;
+    if (fixed_len <= sci_len) {
+        if (e10 >= 0) {                 // ddd000
+            put_digits(digits, p, len);
+            p += len;
+            std::memset(p, '0', (size_t)e10);
+            p += e10;
+        } else if (-e10 >= len) {       // 0.000ddd
+            *p++ = '0';
+            *p++ = '.';
+            std::memset(p, '0', (size_t)(-e10 - len));
+            p += -e10 - len;
+            put_digits(digits, p, len);
+            p += len;
+        } else {                        // dd.ddd: the integer digits move left by one, bytewise
+            const int ilen = len + e10;
+            put_digits(digits, p + 1, len);
+            for (int i = 0; i < ilen; i++) p[i] = p[i + 1];
+            p[ilen] = '.';
+            p += len + 1;
+        }
+    } else {                            // d.ddde-XX
+        put_digits(digits, p + 1, len);
+        p[0] = p[1];
+        if (len > 1) { p[1] = '.'; p += len + 1; }
+        else p += 1;
+        *p++ = 'e';
+        *p++ = sci_exp < 0 ? '-' : '+';
+        if (asci >= 100) *p++ = (char)('0' + asci / 100);
+        std::memcpy(p, DIGIT_PAIRS + 2 * (asci % 100), 2);
+        p += 2;
+    }
+    return (int)(p - out);
+}
+
+} // namespace
+
 extern "C" int dhio_format(double x, char *buf)
 {
     if (std::isnan(x)) { std::strcpy(buf, "nan"); return 3; }
     if (std::isinf(x)) { std::strcpy(buf, x > 0 ? "inf" : "-inf"); return x > 0 ? 3 : 4; }
-    if (x == 0) x = 0;  // print -0 as 0
+    if (x == 0) { buf[0] = '0'; buf[1] = 0; return 1; }  // -0 prints as 0
+    uint64_t digits;
+    int e10;
+    char *p = buf;
+    if (shortest(std::fabs(x), &digits, &e10)) {
+        if (x < 0) *p++ = '-';
+        p += layout(digits, e10, p);
+        *p = 0;
+        return (int)(p - buf);
+    }
     auto r = std::to_chars(buf, buf + 32, x);
     *r.ptr = 0;
     return (int)(r.ptr - buf);
 }
+

@@ -10,6 +10,11 @@ extern "C" {
  * *range is set to 1 when the value overflows (1e400) or underflows to 0 from non-zero. */
 size_t dhio_parse(const char *s, const char *end, double *out, int *range);
 
+/* the fast path of a record's number: s starts with [+-]?[0-9.], from_chars reads a finite
+ * double in range from it (a leading '+' as dhio_parse takes it).  returns the chars consumed
+ * and sets *out, or 0 when s is anything else (then dhio_parse decides, and says why). */
+size_t dhio_parse_plain(const char *s, const char *end, double *out);
+
 /* shortest decimal that reads back to x; NaN -> "nan", inf -> "inf"/"-inf".
  * writes at most 32 chars plus NUL; returns length */
 int dhio_format(double x, char *buf);

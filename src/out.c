@@ -45,13 +45,16 @@ static int puts_(dh_out *o, const char *s) { return put(o, s, strlen(s)); }
 
 int dh_out_text(dh_out *o, const char *s) { return puts_(o, s); }
 
+/* a number, formatted in place (dhio_format writes at most 32 chars and a NUL) */
 static int num(dh_out *o, double x)
 {
-    char b[40];
+    if (reserve(o, 40)) return -1;
+    char *b = o->buf + o->len;
     int n;
     if (o->format == DH_JSON && !isfinite(x)) { memcpy(b, "null", 5); n = 4; }
     else n = dhio_format(x, b);
-    return put(o, b, (size_t)n);
+    o->len += (size_t)n;
+    return 0;
 }
 
 static int json_string(dh_out *o, const char *s)
@@ -98,6 +101,20 @@ static int scalar(dh_out *o, const dh_item *it)
 static int flat_values(dh_out *o, const dh_item *it, const char *sep, int *first)
 {
     int n = flat_count(it);
+    if (it->kind < DH_ITEM_NUMBER) {
+        /* an array: room for all of it at once, then each number formatted in place */
+        size_t sl = strlen(sep);
+        if (reserve(o, (size_t)n * (sl + 32))) return -1;
+        char *b = o->buf + o->len;
+        for (int k = 0; k < n; k++) {
+            if (!*first) { memcpy(b, sep, sl); b += sl; }
+            *first = 0;
+            b += dhio_format(it->v[k], b);
+        }
+        o->len = (size_t)(b - o->buf);
+        *b = 0;
+        return 0;
+    }
     for (int k = 0; k < n; k++) {
         if (!*first && puts_(o, sep)) return -1;
         *first = 0;

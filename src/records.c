@@ -87,6 +87,16 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
         while (p < e && is_sep(*p)) p++;
         if (p == e) break;
         const char *t = p;
+        /* fast path: a plain number ending at a separator or the end of the line, read in one
+         * pass; anything else (names, comments, bad bytes, range errors) takes the full path */
+        double v;
+        size_t used = dhio_parse_plain(t, e, &v);
+        if (used && (t + used == e || is_sep(t[used]))) {
+            if (n < max) out[n] = deg_mask && deg_mask[n] ? v * (M_PI / 180) : v;
+            n++;
+            p = t + used;
+            continue;
+        }
         while (p < e && !is_sep(*p)) p++;
         int tl = (int)(p - t);
         int shown = tl > 40 ? 40 : tl;
@@ -100,9 +110,8 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
                 return -1;
             }
         }
-        double v;
         int range = 0;
-        size_t used = dhio_parse(t, p, &v, &range);
+        used = dhio_parse(t, p, &v, &range);
         if (used == (size_t)tl) {
             if (range) { snprintf(msg, msgsize, "number out of range '%.*s%s'", shown, t, dots); return -1; }
             if (n < max) out[n] = deg_mask && deg_mask[n] ? v * (M_PI / 180) : v;

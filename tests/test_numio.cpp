@@ -1,0 +1,163 @@
+// test_numio.cpp - dhio_format (numio.cpp's own shortest-digit path) against std::to_chars,
+// the reference it must equal character for character, and dhio_parse reading it back.
+// fixed seeds; prints TAP.
+extern "C" {
+#include "numio.h"
+}
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+
+namespace {
+
+int g_test = 0, g_failed = 0;
+
+void report(bool ok, const std::string &what)
+{
+    printf("%s %d - %s\n", ok ? "ok" : "not ok", ++g_test, what.c_str());
+    if (!ok) g_failed++;
+}
+
+std::string reference(double x)
+{
+    if (std::isnan(x)) return "nan";
+    if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+    if (x == 0) x = 0;
+    char b[64];
+    auto r = std::to_chars(b, b + sizeof b, x);
+    return std::string(b, r.ptr);
+}
+
+// counts mismatches over a family; prints the first few
+struct family {
+    const char *name;
+    long n = 0, bad = 0;
+    explicit family(const char *nm) : name(nm) {}
+    void check(double x)
+    {
+        char b[40];
+        int len = dhio_format(x, b);
+        std::string want = reference(x);
+        n++;
+        bool ok = want == std::string(b, (size_t)len) && b[len] == 0;
+        if (ok && std::isfinite(x)) {   // and it reads back to the same double
+            double y;
+            int range;
+            ok = dhio_parse(b, b + len, &y, &range) == (size_t)len && (y == x || (x == 0 && y == 0));
+        }
+        if (!ok && bad++ < 5)
+            printf("# %s: %.17g (bits %016llx): dhio_format '%s', std::to_chars '%s'\n", name, x,
+                   (unsigned long long)bits(x), b, want.c_str());
+    }
+    static uint64_t bits(double x)
+    {
+        uint64_t u;
+        std::memcpy(&u, &x, sizeof u);
+        return u;
+    }
+    void done()
+    {
+        char w[160];
+        snprintf(w, sizeof w, "dhio_format = std::to_chars on %ld %s", n, name);
+        report(bad == 0, w);
+    }
+};
+
+double from_bits(uint64_t u)
+{
+    double x;
+    std::memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+} // namespace
+
+int main()
+{
+    std::mt19937_64 rng(20240611);
+    std::uniform_real_distribution<double> U(-1, 1);
+
+    {
+        family f("uniform values in [-1, 1]");
+        for (int i = 0; i < 2000000; i++) f.check(U(rng));
+        f.done();
+    }
+    {
+        family f("values spread over 10^-20 .. 10^20");
+        std::uniform_real_distribution<double> E(-20, 20);
+        for (int i = 0; i < 2000000; i++) f.check((rng() & 1 ? -1 : 1) * std::pow(10.0, E(rng)));
+        f.done();
+    }
+    {
+        family f("random bit patterns, every exponent");
+        for (int i = 0; i < 2000000; i++) f.check(from_bits(rng()));
+        f.done();
+    }
+    {
+        family f("random bit patterns, exponents of the fast path and its edges");
+        for (int i = 0; i < 2000000; i++) {
+            uint64_t e = 1023 - 50 + rng() % 106;   // 2^-50 .. 2^55
+            uint64_t u = (rng() & 0x800fffffffffffffULL) | (e << 52);
+            f.check(from_bits(u));
+        }
+        f.done();
+    }
+    {
+        family f("short decimals k / 10^j (what people type)");
+        for (int j = 0; j <= 17; j++)
+            for (int i = 0; i < 20000; i++) {
+                double k = (double)(int64_t)(rng() % 2000001) - 1000000;
+                f.check(k / std::pow(10.0, j));
+                f.check(k * std::pow(10.0, j));
+            }
+        f.done();
+    }
+    {
+        family f("integers, powers of 2 and 10 and their neighbours");
+        for (int64_t i = -100000; i <= 100000; i++) f.check((double)i);
+        for (int e = -1074; e <= 1023; e++) {
+            double x = std::ldexp(1.0, e);
+            f.check(x);
+            f.check(std::nextafter(x, 0.0));
+            f.check(std::nextafter(x, INFINITY));
+            f.check(-x);
+        }
+        for (int e = -323; e <= 308; e++) {
+            double x = std::strtod(("1e" + std::to_string(e)).c_str(), nullptr);
+            f.check(x);
+            f.check(std::nextafter(x, 0.0));
+            f.check(std::nextafter(x, INFINITY));
+        }
+        for (double x : { 0.0, -0.0, 0.1, 0.2, 0.3, 1.0 / 3, 2.0 / 3, M_PI, M_PI / 2, 6.123233995736766e-17, 5e-324,
+                          std::numeric_limits<double>::min(), std::numeric_limits<double>::max(), 9007199254740992.0,
+                          9007199254740991.0, 4503599627370496.0, 4503599627370495.5, 0.425, -0.39225, 0.089159,
+                          1e15, 1e16, 1e17, 123456789012345680.0, 1.5, 2.5, 0.5, 0.25, 0.125, 1e-5, 1e-4, 1.5e-5 })
+            f.check(x);
+        f.done();
+    }
+    {
+        family f("doubles halfway in decimal (…5 at digit 17 or beyond)");
+        for (int i = 0; i < 200000; i++) {
+            // x = n + 0.5 ulp-ish decimals: integers over 2^k read back exactly when short
+            int64_t n = (int64_t)(rng() % 9000000000000000ULL);
+            f.check((double)n + 0.5);
+            f.check(((double)n + 0.5) / 1024);
+        }
+        f.done();
+    }
+    {
+        family f("non-finite");
+        f.check(NAN);
+        f.check(INFINITY);
+        f.check(-INFINITY);
+        f.done();
+    }
+    printf("1..%d\n", g_test);
+    return g_failed ? 1 : 0;
+}
