@@ -54,6 +54,8 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)
 
 DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
             python3-venv iproute2 clang valgrind parallel man-db groff-base jq
+# tests/test_lcm_netns.sh: the udpm self-test failure check needs a firewall rule
+DEB_PKGS += nftables
 
 .PHONY: all deps pydeps test check demo install uninstall clean
 all: $(BIN)

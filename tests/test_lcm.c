@@ -950,14 +950,14 @@ static int rx_init(rx *x, long expect, const char *refpath)
     return 0;
 }
 
-/* wait until all arrived, or idle_s passed since the last one (or the start) */
+/* wait until all arrived, or idle_s passed since the last one, or total_s in all */
 static void rx_loop(lcm_t *lc, rx *x, double idle_s, double total_s)
 {
     double start = mono();
     while (x->unique < x->expect) {
         double now = mono();
         if (now - start > total_s) break;
-        if (now - (x->received ? x->last : start) > idle_s) break;
+        if (x->received && now - x->last > idle_s) break;
         if (lcm_handle_timeout(lc, 100) < 0) break;
     }
 }
@@ -999,7 +999,7 @@ static int mode_sub(int argc, char **argv)
     if (!s || lcm_get_fileno(lc) < 0) { fprintf(stderr, "test_lcm sub: subscribe failed\n"); return 2; }
     lcm_subscription_set_queue_capacity(s, 0);
     touch(argv[4]);
-    rx_loop(lc, &x, 3, 120);
+    rx_loop(lc, &x, 3, 100);
     rx_print("sub", &x);
     lcm_unsubscribe(lc, s);
     lcm_destroy(lc);
@@ -1049,7 +1049,7 @@ static int mode_req(int argc, char **argv)
         lcm_handle_timeout(lc, 0);
     }
     double dt = mono() - t0;
-    rx_loop(lc, &x, 3, 120);
+    rx_loop(lc, &x, 3, 100);
     printf("req: sent=%ld elapsed_s=%.3f tx_rate_msgs_per_s=%.0f ", sent, dt, dt > 0 ? sent / dt : 0.0);
     rx_print("answers", &x);
     lcm_unsubscribe(lc, s);

@@ -1,0 +1,307 @@
+#!/bin/sh
+# test_lcm_netns.sh - dhsolve over LCM multicast (udpm), only inside a private network
+# namespace that this script creates and always removes (see LCM-TESTING.md §5): no test
+# packet, and no IGMP report, can reach a real interface.  ttl=0 on top of that.
+#
+#   tests/test_lcm_netns.sh        (from the repo root, after make; run by tests/run.sh)
+#
+# namespace: root with `ip netns` (full run), else `unshare -rn` (a user + network namespace;
+# the checks that need a second namespace are skipped), else every multicast check is one
+# "ok N - # SKIP" line saying why.  With CI set (CI=1) a missing namespace is a failure.
+# Environment: DHSOLVE (./dhsolve), BUILD (build), LCM_TEST_RATE (messages/s, 20000).
+# Output: TAP lines, measured figures as "# measure:" comments, the plan "1..N" last.
+[ -n "${BASH_VERSION:-}" ] || exec bash "$0" "$@"
+set -u
+BUILD=${BUILD:-build}
+DHSOLVE=${DHSOLVE:-./dhsolve}
+TL=$BUILD/tests/test_lcm
+PYTYPES=$BUILD/gen/py
+PY=.venv/bin/python
+[ -x "$PY" ] || PY=python3
+GROUP=239.255.76.67
+PORT=7667
+PREFIX=dhlcm
+ROBOT=robots/ur5.dh
+NFK=100000          # records through fk --lcm
+NSERVE=10000        # requests answered by serve
+CI_RUN=0
+case "${CI:-}" in ""|0|false) ;; *) CI_RUN=1 ;; esac
+
+exec 3>&1           # TAP goes here, whatever a function's stdout is redirected to
+N=0 FAILED=0
+ok() { N=$((N + 1)); echo "ok $N - $*" >&3; }
+notok() { N=$((N + 1)); FAILED=$((FAILED + 1)); echo "not ok $N - $*" >&3; }
+skip() { N=$((N + 1)); echo "ok $N - # SKIP $*" >&3; }
+measure() { echo "# measure: $*" >&3; }
+note() { echo "# $*" >&3; }
+check() { local d=$1; shift; if "$@"; then ok "$d"; else notok "$d"; fi; }
+finish() { echo "1..$N" >&3; }
+
+# ---------------------------------------------------------------- mode
+MODE=${_DHLCM_MODE:-}
+if [ -z "$MODE" ]; then
+    why=""
+    if ! command -v ip >/dev/null 2>&1; then why="'ip' (iproute2) is not installed"
+    elif [ "$(id -u)" -eq 0 ] && ip netns list >/dev/null 2>&1; then MODE=ipnetns
+    elif command -v unshare >/dev/null 2>&1 && unshare -rn true 2>/dev/null; then
+        _DHLCM_MODE=unshare exec unshare -rn bash "$0" "$@"
+    else why="not root, and 'unshare -rn' is not permitted (user namespaces off?)"
+    fi
+    if [ -z "$MODE" ]; then
+        if [ "$CI_RUN" = 1 ]; then notok "cannot create a private network namespace: $why (CI requires it)"
+        else skip "LCM multicast tests: cannot create a private network namespace: $why"; fi
+        finish; exit 0
+    fi
+fi
+for f in "$DHSOLVE" "$TL"; do
+    [ -x "$f" ] || { notok "$f is missing: run make first"; finish; exit 0; }
+done
+
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/dhlcm.XXXXXX")
+chmod 755 "$TMP"
+NS="" EXTRA_NS="" BGPIDS=""
+cleanup() {
+    local p n
+    for p in $BGPIDS; do kill "$p" 2>/dev/null; done
+    for n in $NS $EXTRA_NS; do
+        for p in $(ip netns pids "$n" 2>/dev/null); do kill -9 "$p" 2>/dev/null; done
+        ip netns del "$n" 2>/dev/null
+    done
+    rm -rf "$TMP"
+}
+trap cleanup EXIT
+trap 'notok "interrupted"; finish; exit 130' INT
+trap 'notok "terminated"; finish; exit 143' TERM HUP
+
+if [ "$MODE" = ipnetns ]; then
+    nsx() { ip netns exec "$NS" "$@"; }
+    nsxe() { exec ip netns exec "$NS" "$@"; }      # `nsxe cmd &`: $! is cmd itself
+else
+    nsx() { "$@"; }
+    nsxe() { exec "$@"; }
+fi
+# <&0: a background job's stdin is /dev/null unless it is redirected explicitly
+bg() { "$@" <&0 & BGPIDS="$BGPIDS $!"; }
+# run in the background and wait: traps fire at once (bash defers them for a foreground child)
+fg() { "$@" <&0 & local p=$!; BGPIDS="$BGPIDS $p"; wait "$p"; }
+field() { grep -o "$1=[^ ]*" "$2" 2>/dev/null | tail -1 | cut -d= -f2; }
+wait_for() {    # wait_for SECONDS test-args...
+    local i=0 max=$(($1 * 20)); shift
+    until test "$@"; do i=$((i + 1)); [ "$i" -gt "$max" ] && return 1; sleep 0.05; done
+}
+wait_grep() {   # wait_grep SECONDS PATTERN FILE
+    local i=0 max=$(($1 * 20))
+    until grep -q "$2" "$3" 2>/dev/null; do i=$((i + 1)); [ "$i" -gt "$max" ] && return 1; sleep 0.05; done
+}
+now_ms() { echo $(( $(date +%s%N) / 1000000 )); }
+
+# ---------------------------------------------------------------- data (no network)
+"$TL" gen "$NFK" 20240601 > "$TMP/q.txt"
+"$DHSOLVE" fk "$ROBOT" < "$TMP/q.txt" > "$TMP/fk.ref" || { notok "dhsolve fk reference run"; finish; exit 0; }
+"$TL" gen 2000 77 3 > "$TMP/qid.txt"
+"$DHSOLVE" id "$ROBOT" < "$TMP/qid.txt" > "$TMP/id.ref"
+
+# the Python subscriber, offline: over a file:// log it prints what dhsolve printed
+PYOK=0
+if [ -d "$PYTYPES/dhsolve" ] && PYTHONPATH="$PYTYPES" "$PY" -c 'import lcm, dhsolve' 2>/dev/null; then PYOK=1; fi
+pysub() { PYTHONPATH="$PYTYPES" "$PY" scripts/lcm_sub.py "$@"; }
+if [ "$PYOK" = 1 ]; then
+    head -2000 "$TMP/q.txt" > "$TMP/q2k.txt"
+    r=0
+    for v in fk jac rank; do
+        "$DHSOLVE" $v "$ROBOT" --lcm="file://$TMP/$v.lcmlog?mode=w" < "$TMP/q2k.txt" > "$TMP/$v.out" &&
+        pysub --url "file://$TMP/$v.lcmlog?speed=0" > "$TMP/$v.py" && cmp -s "$TMP/$v.out" "$TMP/$v.py" || r=1
+    done
+    "$DHSOLVE" sim "$ROBOT" qz 0.2 0 0 0 0 0 --steps 200 --lcm="file://$TMP/sim.lcmlog?mode=w" > "$TMP/sim.out" &&
+    pysub --url "file://$TMP/sim.lcmlog?speed=0" > "$TMP/sim.py" && cmp -s "$TMP/sim.out" "$TMP/sim.py" || r=1
+    check "python subscriber (file://): prints fk, jac, rank and sim records as dhsolve's stdout, byte for byte" test $r = 0
+elif [ "$CI_RUN" = 1 ]; then
+    notok "python subscriber: '$PY' cannot import lcm and $PYTYPES/dhsolve (make pydeps; make)"
+else
+    skip "python subscriber: '$PY' cannot import lcm (make pydeps)"
+fi
+
+# ---------------------------------------------------------------- namespace
+if [ "$MODE" = ipnetns ]; then
+    # namespaces of earlier runs that died (their pid is gone)
+    for n in $(ip netns list 2>/dev/null | awk '{print $1}' | grep "^$PREFIX-[0-9]*-" || true); do
+        pid=${n#"$PREFIX"-}; pid=${pid%%-*}
+        if ! kill -0 "$pid" 2>/dev/null; then
+            for p in $(ip netns pids "$n" 2>/dev/null); do kill -9 "$p" 2>/dev/null; done
+            ip netns del "$n" 2>/dev/null && note "removed the stale namespace $n"
+        fi
+    done
+    NS=$PREFIX-$$-main
+    ip netns del "$NS" 2>/dev/null
+    if ! ip netns add "$NS"; then NS=""; notok "ip netns add failed"; finish; exit 0; fi
+fi
+nsx ip link set lo up
+
+RMEM_MAX=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 212992)
+RB=$(( RMEM_MAX < 8388608 ? RMEM_MAX : 8388608 ))
+RATE=${LCM_TEST_RATE:-20000}
+URL="udpm://$GROUP:$PORT?ttl=0&recv_buf_size=$RB"
+note "mode=$MODE namespace=${NS:-unshare} rmem_max=$RMEM_MAX url=$URL rate=$RATE"
+
+# no multicast route yet: LCM cannot start, and dhsolve says so with status 2
+nsx "$DHSOLVE" fk "$ROBOT" qz --lcm="$URL" > /dev/null 2> "$TMP/noroute.err"; r1=$?
+nsx timeout 20 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" > /dev/null 2> "$TMP/noroute2.err"; r2=$?
+check "no multicast route: fk --lcm and serve exit 2 with 'cannot start LCM' (got $r1, $r2)" \
+    eval '[ $r1 = 2 ] && [ $r2 = 2 ] && grep -q "cannot start LCM" "$TMP/noroute.err" && grep -q "cannot start LCM" "$TMP/noroute2.err"'
+
+nsx ip route add 224.0.0.0/4 dev lo
+links=$(nsx ip -o link show | awk -F': ' '{print $2}' | tr '\n' ' ')
+rdev=$(nsx ip route get $GROUP | grep -o 'dev [^ ]*' | awk '{print $2}')
+if [ "$links" = "lo " ] && [ "$rdev" = lo ]; then
+    ok "isolation: the namespace has only '$links', $GROUP routes via $rdev"
+else
+    notok "isolation: interfaces '$links', route via '$rdev': no multicast test runs"; finish; exit 0
+fi
+snmp_rcvbuf() { nsx awk '/^Udp:/ { if (!h) { for (i = 1; i <= NF; i++) c[$i] = i; h = 1 } else print $c["RcvbufErrors"] }' /proc/net/snmp; }
+
+# -------------------------------------- 100 000 UR5 records: fk --lcm --rate -> C and Python
+rm -f "$TMP/ready.c" "$TMP/ready.py"
+bg nsxe timeout 120 "$TL" sub "$URL" DHSOLVE_FK "$NFK" "$TMP/fk.ref" "$TMP/ready.c" > "$TMP/sub.c" 2>&1
+csub=$!
+if [ "$PYOK" = 1 ]; then
+    bg nsxe env PYTHONPATH="$PYTYPES" timeout 150 "$PY" scripts/lcm_sub.py --url "$URL" --channel DHSOLVE_FK \
+        --expect "$NFK" --compare "$TMP/fk.ref" --quiet --idle 5 --timeout 140 --ready "$TMP/ready.py" > "$TMP/sub.py" 2>&1
+    pyp=$!
+fi
+wait_for 15 -e "$TMP/ready.c"; [ "$PYOK" = 1 ] && wait_for 15 -e "$TMP/ready.py"
+drops0=$(snmp_rcvbuf)
+t0=$(now_ms)
+fg nsxe timeout 120 "$DHSOLVE" fk "$ROBOT" --lcm="$URL" --rate "$RATE" < "$TMP/q.txt" > "$TMP/fk.lcm.out"; prc=$?
+t1=$(now_ms)
+wait "$csub"; crc=$?
+dt=$((t1 - t0)); [ "$dt" -gt 0 ] || dt=1
+drops=$(( $(snmp_rcvbuf) - drops0 ))
+measure "fk --lcm --rate $RATE: $NFK records published in ${dt} ms = $((NFK * 1000 / dt)) msg/s; recv_buf_size=$RB; kernel RcvbufErrors +$drops"
+measure "C subscriber: $(sed 's/^sub: //' "$TMP/sub.c")"
+check "fk --lcm --rate $RATE, $NFK UR5 records: stdout unchanged (byte for byte the run without --lcm)" \
+    eval '[ $prc = 0 ] && cmp -s "$TMP/fk.lcm.out" "$TMP/fk.ref"'
+check "C subscriber: all $NFK records, seq 0..$((NFK - 1)) once each, every number equal to stdout's (lost $(field lost "$TMP/sub.c"), bad $(field bad "$TMP/sub.c"))" \
+    eval '[ $crc = 0 ]'
+if [ "$PYOK" = 1 ]; then
+    wait "$pyp"; pyrc=$?
+    measure "Python subscriber: $(tail -1 "$TMP/sub.py" | sed 's/^lcm_sub.py: //')"
+    check "Python subscriber (scripts/lcm_sub.py): all $NFK records, seqs and numbers right (lost $(field lost "$TMP/sub.py"), bad $(field bad "$TMP/sub.py"))" \
+        eval '[ $pyrc = 0 ]'
+elif [ "$CI_RUN" = 1 ]; then notok "Python subscriber: cannot import lcm"
+else skip "Python subscriber: cannot import lcm (make pydeps)"; fi
+
+# the same stream unpaced: measured, not asserted (LCM-TESTING.md §6: never assert zero loss)
+rm -f "$TMP/ready.c"
+bg nsxe timeout 60 "$TL" sub "$URL" DHSOLVE_FK "$NFK" "$TMP/fk.ref" "$TMP/ready.c" > "$TMP/sub.unpaced" 2>&1
+sp=$!
+wait_for 15 -e "$TMP/ready.c"
+drops0=$(snmp_rcvbuf)
+t0=$(now_ms)
+fg nsxe timeout 60 "$DHSOLVE" fk "$ROBOT" --lcm="$URL" --quiet < "$TMP/q.txt"
+t1=$(now_ms); dt=$((t1 - t0)); [ "$dt" -gt 0 ] || dt=1
+wait "$sp"
+measure "fk --lcm unpaced: $NFK records in ${dt} ms = $((NFK * 1000 / dt)) msg/s; C subscriber lost $(field lost "$TMP/sub.unpaced") ($(field loss_pct "$TMP/sub.unpaced") %), kernel RcvbufErrors +$(( $(snmp_rcvbuf) - drops0 )), recv_buf_size=$RB"
+
+# -------------------------------------- serve: 10 000 requests, zero loss
+start_serve() {     # start_serve NAME ARGS...: serve in the background, wait for its line
+    local name=$1; shift
+    rm -f "$TMP/$name.err"
+    bg nsxe timeout 120 "$DHSOLVE" serve "$ROBOT" "$@" > "$TMP/$name.out" 2> "$TMP/$name.err"
+    SERVE=$!
+    wait_grep 15 "answers" "$TMP/$name.err"
+}
+head -"$NSERVE" "$TMP/fk.ref" > "$TMP/fk10k.ref"
+if start_serve serve fk --lcm "$URL" --count "$NSERVE"; then
+    fg nsxe timeout 120 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_FK "$NSERVE" 10000 "$TMP/q.txt" "$TMP/fk.ref" "$TMP/ready.req" > "$TMP/req.out" 2>&1; rrc=$?
+    wait "$SERVE"; src=$?
+    measure "serve fk: $(cat "$TMP/req.out")"
+    measure "serve fk: $(tail -1 "$TMP/serve.err")"
+    check "serve fk answers $NSERVE requests at 10000/s: zero loss, each answer carries its request's seq and the numbers of stdout (lost $(field lost "$TMP/req.out"))" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ] && grep -q "serve: $NSERVE answered, 0 failed, 0 rejected" "$TMP/serve.err"'
+    check "serve prints its answers on stdout as well, in request order (= fk's stdout)" cmp -s "$TMP/serve.out" "$TMP/fk10k.ref"
+else
+    notok "serve did not start: $(tr '\n' ' ' < "$TMP/serve.err")"
+fi
+
+# -------------------------------------- malformed packets: counted, serve keeps answering
+if start_serve bad fk --lcm "$URL" --count 1000 --quiet; then
+    fg nsxe timeout 30 "$TL" inject "$URL" DHSOLVE_STATE > "$TMP/inject.out" 2>&1
+    fg nsxe timeout 60 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_FK 1000 5000 "$TMP/q.txt" "$TMP/fk.ref" "$TMP/ready.req2" > "$TMP/req2.out" 2>&1; rrc=$?
+    wait "$SERVE"; src=$?
+    measure "serve after injection: $(tail -1 "$TMP/bad.err")"
+    check "12 malformed joint states (bad fingerprint, n = INT32_MAX, negative and cut lengths, no NUL, trailing bytes, n != 6, NaN, another robot): each rejected and counted by reason, then 1000 requests answered" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ] && grep -q "1000 answered, 0 failed, 12 rejected type=1 size=7 n=2 value=1 robot=1" "$TMP/bad.err" && [ "$(grep -c "rejected a packet" "$TMP/bad.err")" = 10 ]'
+else
+    notok "serve (malformed) did not start: $(tr '\n' ' ' < "$TMP/bad.err")"
+fi
+
+# -------------------------------------- serve id: dynamics over the wire
+if start_serve id id --lcm "$URL" --count 2000 --quiet; then
+    fg nsxe timeout 60 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_ID 2000 10000 "$TMP/qid.txt" "$TMP/id.ref" "$TMP/ready.req3" > "$TMP/req3.out" 2>&1; rrc=$?
+    wait "$SERVE"; src=$?
+    check "serve id: 2000 joint states (q qd qdd) answered with dynamics_t tau equal to id's stdout (lost $(field lost "$TMP/req3.out"))" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ]'
+else
+    notok "serve id did not start: $(tr '\n' ' ' < "$TMP/id.err")"
+fi
+
+# -------------------------------------- SIGTERM and SIGINT stop serve cleanly
+for sig in TERM INT; do
+    if start_serve sig$sig fk --lcm "$URL" --quiet; then
+        fg nsxe timeout 30 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_FK 100 1000 "$TMP/q.txt" "$TMP/fk.ref" "$TMP/ready.r$sig" > "$TMP/req$sig.out" 2>&1; rrc=$?
+        t0=$(now_ms)
+        # the signal goes to dhsolve itself, the child of timeout
+        kill -"$sig" $(pgrep -P "$SERVE"); wait "$SERVE"; src=$?
+        t1=$(now_ms)
+        check "SIG$sig stops serve cleanly: exit 0 in $((t1 - t0)) ms, after answering 100 requests" \
+            eval '[ $rrc = 0 ] && [ $src = 0 ] && grep -q "serve: 100 answered.*stopped by SIG$sig" "$TMP/sig$sig.err" && [ $((t1 - t0)) -lt 2000 ]'
+    else
+        notok "serve (SIG$sig) did not start"
+    fi
+done
+
+# -------------------------------------- lcm-logger records the channel
+udp_socks() { nsx cat /proc/net/udp | awk -v p=":$(printf '%04X' $PORT)" '$2 ~ p"$" {n++} END {print n+0}'; }
+if command -v lcm-logger >/dev/null 2>&1; then
+    before=$(udp_socks)
+    # lcm-logger 1.3.1: -l is rejected, use --lcm-url=; it keeps LCM's 30-message queue, so 1000/s
+    bg nsxe timeout 60 lcm-logger --lcm-url="$URL" -c DHSOLVE_FK -f "$TMP/capture.lcmlog" > "$TMP/logger.out" 2>&1
+    lp=$!
+    i=0; while [ "$(udp_socks)" -le "$before" ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
+    sleep 0.3
+    head -2000 "$TMP/q.txt" > "$TMP/q2k.txt"
+    fg nsxe timeout 60 "$DHSOLVE" fk "$ROBOT" --lcm="$URL" --rate 1000 --quiet < "$TMP/q2k.txt"
+    sleep 0.5
+    kill -INT "$lp"; wait "$lp"
+    fg timeout 60 "$TL" sub "file://$TMP/capture.lcmlog?speed=0" DHSOLVE_FK 2000 "$TMP/fk.ref" "$TMP/ready.log" > "$TMP/logread.out" 2>&1; lrc=$?
+    check "lcm-logger records DHSOLVE_FK: the log holds all 2000 records, equal to stdout ($(field unique "$TMP/logread.out")/2000)" \
+        eval '[ $lrc = 0 ]'
+elif [ "$CI_RUN" = 1 ]; then notok "lcm-logger is not installed (liblcm-bin)"
+else skip "lcm-logger is not installed (apt-get install liblcm-bin)"; fi
+
+# -------------------------------------- a failed self-test: exit 2, not LCM's abort
+if [ "$MODE" = ipnetns ] && command -v nft >/dev/null 2>&1; then
+    F=$PREFIX-$$-fw; EXTRA_NS="$EXTRA_NS $F"
+    ip netns add "$F" && ip -n "$F" link set lo up && ip -n "$F" route add 224.0.0.0/4 dev lo &&
+    ip netns exec "$F" nft add table inet dhlcm &&
+    ip netns exec "$F" nft add chain inet dhlcm input '{ type filter hook input priority 0; }' &&
+    ip netns exec "$F" nft add rule inet dhlcm input udp dport "$PORT" drop
+    t0=$(now_ms)
+    fg ip netns exec "$F" timeout 40 "$DHSOLVE" serve "$ROBOT" fk --lcm "udpm://$GROUP:$PORT?ttl=0" > /dev/null 2> "$TMP/selftest.err"; rc=$?
+    t1=$(now_ms)
+    check "self-test failure (a firewall drops the group): serve exits 2 after $(( (t1 - t0) / 1000 )) s with 'self-test failed', no abort" \
+        eval '[ $rc = 2 ] && grep -q "self-test failed" "$TMP/selftest.err"'
+elif [ "$MODE" = ipnetns ] && [ "$CI_RUN" = 1 ]; then
+    notok "self-test failure: nft is not installed (make deps installs nftables)"
+else
+    skip "self-test failure: needs ip netns (root) and nft (nftables)"
+fi
+
+# -------------------------------------- the host itself never joined the group
+if [ "$MODE" = ipnetns ]; then
+    grp=$(printf '%02X%02X%02X%02X' $(echo $GROUP | awk -F. '{print $4, $3, $2, $1}'))
+    check "the host namespace never joined $GROUP (no IGMP on a real interface)" eval '! grep -qi "$grp" /proc/net/igmp'
+fi
+
+finish
+exit 0
