@@ -128,9 +128,19 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
         if (r.sigma_ratio < 1e-3)
             snprintf(c->err + n, sizeof c->err - n, "the nearest configuration found is singular "
                      "(sigma_min/sigma_max %.2g): the target is out of reach", r.sigma_ratio);
-        else
-            snprintf(c->err + n, sizeof c->err - n, "the nearest configuration found is not singular "
-                     "(sigma_min/sigma_max %.2g): out of reach inside the joint limits, or a local minimum", r.sigma_ratio);
+        else {
+            /* name the coordinates the limits stopped */
+            char at[96] = "";
+            size_t k = 0;
+            for (int i = 0; i < m->nq && k + 8 < sizeof at; i++)
+                if (m->has_limit[i] && (w->q[i] <= m->q_lo[i] || w->q[i] >= m->q_hi[i]))
+                    k += (size_t)snprintf(at + k, sizeof at - k, "%sq%d", k ? " " : "", i + 1);
+            if (k) snprintf(c->err + n, sizeof c->err - n, "the nearest configuration found is not singular "
+                            "(sigma_min/sigma_max %.2g) and has %s at a limit: out of reach inside the joint limits",
+                            r.sigma_ratio, at);
+            else snprintf(c->err + n, sizeof c->err - n, "the nearest configuration found is not singular "
+                          "(sigma_min/sigma_max %.2g): a local minimum", r.sigma_ratio);
+        }
     }
     int n = 0;
     it[n++] = (dh_item){ .key = "q", .kind = DH_ITEM_VECTOR, .cols = m->nq, .v = w->q };

@@ -102,10 +102,17 @@ echo "$out" | awk '{ exit !($1 * $1 < 1e-12 && $2 * $2 < 1e-12 && $4 > 0.1999 &&
     && ok "planar2: the nearest configuration is the stretched arm, residual 0.2" || not_ok "planar2: stretched arm, residual 0.2" "got $out"
 grep -q "is singular" "$T/err" && ok "planar2: the message says the nearest configuration is singular" \
     || not_ok "planar2: the message says singular" "got $(cat "$T/err")"
-# inside the reach, beyond a joint limit: puma560 q2 in [-45, 225] deg cannot reach below
-# the shoulder ... a target straight below the base is out of the arm's range
+# far below the base: puma560 fails (the arm stretched down is beyond q2's limit -45 deg)
 out=$(echo "0 0 -1.5" | "$D" ik robots/puma560.dh --pose position 2>/dev/null); rc=$?
 check "$rc $(echo "$out" | cut -d' ' -f7)" "1 0" "puma560: a target 1.5 m below the base fails"
+# inside the sphere the arm sweeps, but nearer the shoulder than the prismatic joint's
+# lower limit (q3 >= 0.3048 m): stanford fails at that limit, and says so
+out=$(echo "0.05 0.154 0.45" | "$D" ik robots/stanford.dh --pose position 2>"$T/err"); rc=$?
+check "$rc $(echo "$out" | cut -d' ' -f3,7)" "1 0.3048 0" "stanford: a target nearer than q3's lower limit fails with q3 at 0.3048"
+case "$(cat "$T/err")" in
+    *"is not singular"*"has q3 at a limit: out of reach inside the joint limits") ok "stanford: the message names q3 at its limit" ;;
+    *) not_ok "stanford: the message names q3 at its limit" "got $(cat "$T/err")" ;;
+esac
 
 # ---- bad targets: the record fails, the stream stops ----
 printf '%s\n%s\n%s\n' "$(cat "$T/home")" "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 2" "$(cat "$T/home")" | "$D" ik "$U" > "$T/out" 2>"$T/err"
