@@ -81,6 +81,16 @@ $(GEN_PY): $(LCM_TYPES)
 	$(LCMGEN) -p --ppath $(@D) $(LCM_TYPES)
 	@touch $@
 
+# lcm-spy and Java: the types as a jar (optional: needs javac and liblcm-java's lcm.jar)
+LCM_JAR ?= /usr/share/java/lcm.jar
+.PHONY: lcm-jar
+lcm-jar: $(BUILD)/dhsolve-lcmtypes.jar
+$(BUILD)/dhsolve-lcmtypes.jar: $(LCM_TYPES)
+	@rm -rf $(BUILD)/gen/java && mkdir -p $(BUILD)/gen/java/classes
+	$(LCMGEN) -j --jpath $(BUILD)/gen/java $(LCM_TYPES)
+	javac -nowarn -cp $(LCM_JAR) -d $(BUILD)/gen/java/classes $$(find $(BUILD)/gen/java -name '*.java')
+	jar cf $@ -C $(BUILD)/gen/java/classes .
+
 # what includes the generated headers waits for them
 $(BUILD)/lcmio.o $(BUILD)/verbs_serve.o $(BUILD)/tests/test_lcm: $(GEN_H)
 all test check: $(GEN_PY)

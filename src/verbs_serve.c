@@ -59,6 +59,15 @@ static int setup_serve(ctx *c)
         snprintf(c->err, sizeof c->err, "serve needs a verb that answers records");
         return 1;
     }
+    const char *listen = c->o->listen ? c->o->listen : DHL_STATE_CHANNEL;
+    char ch[128];
+    if (c->o->channel) snprintf(ch, sizeof ch, "%s", c->o->channel);
+    else dhl_default_channel(c->target->name, ch, sizeof ch);
+    if (!strcmp(ch, listen)) {
+        snprintf(c->err, sizeof c->err, "serve: the answers (--channel) need a channel other than the "
+                 "requests' (%s)", listen);
+        return 1;
+    }
     if (c->target->setup && c->target->setup(c)) return 1;
     if (c->target->groups < 1) {
         snprintf(c->err, sizeof c->err, "serve answers joint states; %s's records are not joint values",
