@@ -169,4 +169,7 @@ uninstall:
 clean:
 	rm -rf build build-san dhsolve dhsolve-san
 
+# fuzz, memcheck (issue 6)
+include tests/reliability.mk
+
 -include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d)

@@ -524,6 +524,27 @@ static const char *count_text(ctx *c, int nrec)
     return c->err;
 }
 
+/* key of the first item holding a NaN or an infinity, or NULL.  the condition number is
+ * infinite at an exact singularity by definition and is the one exception. */
+static const char *nonfinite_item(const dh_item *items, int n)
+{
+    for (int i = 0; i < n; i++) {
+        const dh_item *it = &items[i];
+        size_t count = 0;
+        switch (it->kind) {
+        case DH_ITEM_MATRIX: case DH_ITEM_LIST: count = (size_t)it->rows * it->cols; break;
+        case DH_ITEM_VECTOR: count = (size_t)it->cols; break;
+        case DH_ITEM_MATRICES: count = (size_t)it->rows * 16; break;
+        case DH_ITEM_CUBE: count = (size_t)it->rows * it->rows * it->rows; break;
+        case DH_ITEM_NUMBER: if (!isfinite(it->x) && strcmp(it->key, "condition")) return it->key; continue;
+        default: continue;
+        }
+        for (size_t k = 0; k < count; k++)
+            if (!isfinite(it->v[k])) return it->key;
+    }
+    return NULL;
+}
+
 /* returns 0, or 1 when the record failed (message printed) */
 static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
 {
@@ -544,6 +565,12 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
     int n = v->eval(c, rec, items);
     if (n < 0) {
         record_msg("%s: %s\n", where, c->err);
+        return 1;
+    }
+    /* finite input gives finite output or a bad record, never a NaN in the stream */
+    const char *bad = nonfinite_item(items, n);
+    if (bad) {
+        record_msg("%s: %s is not finite: the robot's numbers overflow a double here\n", where, bad);
         return 1;
     }
     (void)out;

@@ -33,6 +33,9 @@ py "import sys; sys.stdout.write('''$H''' + '#' + 'x' * ((1 << 20) - 1) + '\n')"
 py "import sys; sys.stdout.write('robot gen\nconvention standard\n' + 'link 0 0.001 0 q1\n' * 10000)" > "$T/links10000_bad.dh"
 py "import sys; sys.stdout.write('''$H''' + ('#' + 'x' * 1023 + '\n') * (17 << 10))" > "$T/toobig_bad.dh"
 { printf '%s' "$H"; printf 'link 0 1 0 q2\000junk\n'; } > "$T/nul_bad.dh"
+# a grammar that recursed on every sign and '(' overflowed the stack on these
+py "import sys; sys.stdout.write('''$H''' + 'link 0 1 0 ' + '-' * 400000 + 'q2\n')" > "$T/signs_ok.dh"
+py "import sys; sys.stdout.write('''$H''' + 'link 0 1 0 ' + '(' * 400000 + 'q2' + ')' * 400000 + '\n')" > "$T/parens_bad.dh"
 printf '\037\213\010\000\000\000\000\000\000\003\313H\315\311\311W(\317/\312I\341\002\000' > "$T/binary_bad.dh"
 printf 'robot gen\nsource M\374ller, Handbuch (latin-1)\nconvention standard\nlink 0 1 0 q1\n' > "$T/nonutf8_bad.dh"
 printf 'robot gen\nconvention standard\nlink 0 1\r0 q1\n' > "$T/cr_bad.dh"
@@ -90,6 +93,8 @@ file | %T/crlf_ok.dh | 0 |
 file | %T/bom_ok.dh | 0 |
 file | %T/long_line_bad.dh | 3 | @:6:1: line longer than 1 MiB
 file | %T/long_line_ok.dh | 0 |
+file | %T/signs_ok.dh | 0 |
+file | %T/parens_bad.dh | 3 | @:6:76: parentheses nested too deeply (max 64)
 file | %T/toobig_bad.dh | 3 | @:1:1: file larger than 16 MiB
 file | %T/links10000_bad.dh | 3 | @:1027:1: too many links (max 1024)
 file | tests/bad | 2 | dhsolve: tests/bad: Is a directory
@@ -174,6 +179,8 @@ rec | %T/nul_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte
 rec | %T/nonutf8_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0xff at column 3
 rec | %T/cr_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0x0d at column 2
 rec | %T/crlf_ok.txt | fk tests/bad/good_limits.dh | 0 |
+rec | tests/bad/overflow_eval_bad.txt | fk tests/bad/overflow_eval_bad.dh | 1 | <stdin>:3: T is not finite: the robot's numbers overflow a double here
+rec | tests/bad/overflow_eval_bad.txt | jac tests/bad/overflow_eval_bad.dh | 0 |
 rec | - | fk tests/bad/good_limits.dh | 0 |
 # joint values outside the file's limits: --limits warn (default) | error | ignore
 rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
@@ -311,4 +318,18 @@ for fmt in plain json pretty csv; do
     elif ! cmp -s "$T/want" "$T/out"; then not_ok "fk -f $fmt | head -1" "first line differs"
     else ok "fk -f $fmt | head -1: ends quietly (status $rc)"; fi
 done
+# command-line values longer than any fixed buffer are one record, read whole: the same
+# output as the same values on stdin (they were cut at 4 KiB, and read past the buffer)
+py "
+print('format 1\nrobot long\nconvention standard')
+for i in range(1, 129): print('link 0 0.01 %d q%d' % (90 * (i % 2), i))" > "$T/n128.dh"
+vals=$(py "print(' '.join('%.30f' % (0.001 * i) for i in range(1, 129)))")
+# shellcheck disable=SC2086
+"$D" fk "$T/n128.dh" -f plain $vals >"$T/out" 2>"$T/err"
+rc=$?
+echo "$vals" | "$D" fk "$T/n128.dh" -f plain >"$T/want" 2>&1
+if [ "$rc" = 0 ] && [ ${#vals} -gt 4096 ] && cmp -s "$T/out" "$T/want" && ! [ -s "$T/err" ]; then
+    ok "fk with ${#vals} bytes of values on the command line: the same as on stdin"
+else not_ok "fk with ${#vals} bytes of values on the command line" "status $rc, $(head -c 200 "$T/err")"; fi
+
 echo "1..$n"

@@ -1,0 +1,58 @@
+# tests/reliability.mk - included by the Makefile: fuzzing and valgrind (issue 6).
+#   make fuzz [FUZZ_SECONDS=60]   each libFuzzer target in tests/fuzz for FUZZ_SECONDS
+#   make memcheck                 the command-line tests with ./dhsolve under valgrind memcheck
+#   make test SANITIZE=1          (Makefile) the whole suite built with ASan and UBSan
+.PHONY: fuzz fuzz-build memcheck clean-reliability
+
+FUZZ_SECONDS  ?= 60
+FUZZ_BUILD    := build-fuzz
+FUZZ_CC       ?= clang
+FUZZ_CXX      ?= clang++
+FUZZ_SAN      := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined \
+                 -fno-omit-frame-pointer
+FUZZ_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 -MMD -MP $(FUZZ_SAN) -Isrc
+FUZZ_CXXFLAGS := -std=c++17 -g -O1 -MMD -MP $(FUZZ_SAN) -isystem /usr/include/eigen3
+# the modules a target reaches: the parser and compiler, the records, the kernels they feed
+FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile records kin rank numio la_eigen)
+FUZZ_BIN      := $(patsubst tests/fuzz/fuzz_%.c,$(FUZZ_BUILD)/fuzz_%,$(wildcard tests/fuzz/fuzz_*.c))
+
+$(FUZZ_BUILD)/%.o: src/%.c
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/%.o: src/%.cpp
+	@mkdir -p $(@D)
+	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@.o
+	$(FUZZ_CXX) -fsanitize=fuzzer,address,undefined $@.o $(FUZZ_OBJ) -o $@ -lm
+
+.SECONDARY: $(FUZZ_OBJ)
+fuzz-build: $(FUZZ_BIN)
+
+fuzz: $(FUZZ_BIN)
+	@tests/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_BIN)
+
+# valgrind over the tests that run the binary: every dhsolve they start runs under memcheck
+# (tests/memcheck.sh); a report in build/memcheck fails the pass
+MEMCHECK_DIR := build/memcheck
+memcheck: dhsolve pydeps
+	@rm -rf $(MEMCHECK_DIR) && mkdir -p $(MEMCHECK_DIR)
+	@rc=0; for t in tests/test_*.sh tests/test_*.py; do \
+	  case $$t in *.py) run=.venv/bin/python ;; *) run=sh ;; esac; \
+	  DHSOLVE=$(CURDIR)/tests/memcheck.sh MEMCHECK_BIN=$(CURDIR)/dhsolve MEMCHECK_DIR=$(CURDIR)/$(MEMCHECK_DIR) \
+	    $$run $$t > $(MEMCHECK_DIR)/$$(basename $$t).tap 2>&1; \
+	  printf '%-36s %4d passed, %d failed\n' $$t $$(grep -c '^ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap) \
+	    $$(grep -c '^not ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap); \
+	done; \
+	runs=$$(ls $(MEMCHECK_DIR) | grep -c '^vg\.'); bad=$$(find $(MEMCHECK_DIR) -name 'vg.*' -size +0 | wc -l); \
+	echo "memcheck: $$runs runs of dhsolve under valgrind, $$bad with errors"; \
+	for f in $$(find $(MEMCHECK_DIR) -name 'vg.*' -size +0 | head -5); do echo "== $$f"; head -40 $$f; done; \
+	[ $$bad -eq 0 ]
+
+clean-reliability:
+	rm -rf $(FUZZ_BUILD)
+clean: clean-reliability
+
+-include $(wildcard $(FUZZ_BUILD)/*.d)
