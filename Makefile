@@ -111,6 +111,18 @@ $(BUILD)/tests/%: tests/%.cpp $(LIB)
 	@mkdir -p $(@D)
 	$(CXX) $(KDL_FLAGS) $< -o $@ $(LIB) -lorocos-kdl $(LDLIBS)
 
+# benchmark (tests/bench/): kernels vs Orocos KDL in one process, then the stream rates and
+# peak memory, then GNU parallel over the cores.  BENCH_QUICK=1 makes it short (CI).
+.PHONY: bench
+bench: $(BIN) $(BUILD)/bench/bench
+	$(BUILD)/bench/bench $(if $(filter 1,$(BENCH_QUICK)),--quick,)
+	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/stream.sh
+	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/parallel.sh
+
+$(BUILD)/bench/bench: tests/bench/bench.cpp $(LIB)
+	@mkdir -p $(@D)
+	$(CXX) $(KDL_FLAGS) $(WARN) -MMD -MP $< -o $@ $(LIB) -lorocos-kdl $(LDLIBS)
+
 # Debian packages: installs only what is missing, silent when all is there
 deps:
 	@missing=$$(for p in $(DEB_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; done); \
@@ -172,4 +184,4 @@ clean:
 # fuzz, memcheck (issue 6)
 include tests/reliability.mk
 
--include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d)
+-include $(wildcard $(BUILD)/*.d $(BUILD)/tests/*.d $(BUILD)/bench/*.d)

@@ -33,13 +33,10 @@ extern "C" size_t dhio_parse(const char *s, const char *end, double *out, int *r
 extern "C" size_t dhio_parse_plain(const char *s, const char *end, double *out)
 {
     const char *p = s;
-    if (p < end && (*p == '+' || *p == '-')) {
-        // '+' as dhio_parse takes it (not before another sign); '-' is from_chars' own
-        if (*p == '+') p++;
-        if (p == end || !((*p >= '0' && *p <= '9') || *p == '.')) return 0;
-    } else if (p == end || !((*p >= '0' && *p <= '9') || *p == '.')) {
-        return 0;
-    }
+    // a sign, then a digit or '.'; the '+' skipped as dhio_parse skips it, '-' left to from_chars
+    const char *d = p < end && (*p == '+' || *p == '-') ? p + 1 : p;
+    if (d == end || !((*d >= '0' && *d <= '9') || *d == '.')) return 0;
+    if (*p == '+') p++;
     // from here from_chars reads only [-]digits[.digits][(e|E)[+-]digits]: no inf, no nan
     auto r = std::from_chars(p, end, *out, std::chars_format::general);
     if (r.ec != std::errc()) return 0;
@@ -84,19 +81,41 @@ inline bool shortest(double x, uint64_t *digits, int *exp10)
     if (bexp == 0 || e2 >= -1 || e2 < -99) return false;
     const uint64_t m2 = (1ULL << 52) | frac;
     const bool even = (m2 & 1) == 0;               // a bound reads back to x: inclusive
-    const uint64_t mv = 4 * m2, mp = mv + 2, mm = mv - 1 - (frac != 0 || bexp <= 1);
+    const uint64_t mv = 4 * m2, mm = mv - 1 - (frac != 0 || bexp <= 1);   // mp = mv + 2
     // decimal scale 10^k with 10 < 10^k 2^e2 < 100, k = floor(-e2 log10 2) + 2 <= 31: the
     // bounds are >= 30 apart, so the loop removes at least one digit and the last one removed
     // rounds; m 5^k < 2^55 5^31 < 2^127 fits; v = m 10^k 2^e2 = m 5^k >> s, s = -e2 - k >= 0
     const int k = (int)(((uint32_t)-e2 * 78913U) >> 18) + 2;
     const int s = -e2 - k;
     const u128 p5 = POW5.v[k], low = ((u128)1 << s) - 1;
-    const u128 Pr = (u128)mv * p5, Pp = (u128)mp * p5, Pm = (u128)mm * p5;
+    const u128 Pr = (u128)mv * p5, Pp = Pr + 2 * p5, Pm = Pr - (mv - mm) * p5;
     uint64_t vr = (uint64_t)(Pr >> s), vp = (uint64_t)(Pp >> s), vm = (uint64_t)(Pm >> s);
     bool vr_tz = (Pr & low) == 0;                  // vr is the value exactly
     bool vm_tz = even && (Pm & low) == 0;          // vm is the lower bound exactly, and allowed
     if (!even && (Pp & low) == 0) vp--;            // the upper bound exactly, not allowed
     int removed = 0;
+    if (!vr_tz && !vm_tz) {
+        // the common case: no exact bound or value to track, two digits at a time first
+        bool up = false;
+        const uint64_t vp100 = vp / 100, vm100 = vm / 100;
+        if (vp100 > vm100) {
+            const uint64_t vr100 = vr / 100;
+            up = vr - 100 * vr100 >= 50;
+            vr = vr100; vp = vp100; vm = vm100;
+            removed = 2;
+        }
+        for (;;) {
+            const uint64_t vp10 = vp / 10, vm10 = vm / 10;
+            if (vp10 <= vm10) break;
+            const uint64_t vr10 = vr / 10;
+            up = vr - 10 * vr10 >= 5;
+            vr = vr10; vp = vp10; vm = vm10;
+            removed++;
+        }
+        *digits = vr + (vr == vm || up);
+        *exp10 = removed - k;
+        return true;
+    }
     unsigned last = 0;
     for (;;) {
         const uint64_t vp10 = vp / 10, vm10 = vm / 10;
@@ -190,11 +209,9 @@ inline int layout(uint64_t digits, int e10, char *out)
             p += len;
             std::memset(p, '0', (size_t)e10);
             p += e10;
-        } else if (-e10 >= len) {       // 0.000ddd
-            *p++ = '0';
-            *p++ = '.';
-            std::memset(p, '0', (size_t)(-e10 - len));
-            p += -e10 - len;
+        } else if (-e10 >= len) {       // 0.000ddd, at most 4 zeros (else scientific is shorter)
+            std::memcpy(p, "0.0000", 6);
+            p += 2 - e10 - len;
             put_digits(digits, p, len);
             p += len;
         } else {                        // dd.ddd: the integer digits move left by one, bytewise

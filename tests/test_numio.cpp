@@ -13,6 +13,7 @@ extern "C" {
 #include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -157,6 +158,48 @@ int main()
         f.check(INFINITY);
         f.check(-INFINITY);
         f.done();
+    }
+    {
+        // dhio_parse_plain, the records' fast path, takes a string only as dhio_parse does
+        std::vector<std::string> in = { "0", "-0", "+0", "1", "+1", "-1", ".5", "-.5", "+.5", "5.", "-5.", "1e5", "1E5",
+            "1e+5", "1e-5", "-1.5e-300", "1e400", "-1e400", "1e-400", "4.9e-324", "2.2250738585072014e-308",
+            "1.7976931348623157e308", "inf", "-inf", "+inf", "nan", "-nan", "infinity", "0x1p3", "+-1", "-+1", "++1",
+            "--1", "+", "-", ".", "-.", "+.", "e5", "1e", "1e+", "1.5.5", "1e5e5", "1,5", "1 5", "1#", "1x", "+ 1",
+            "00012", "-000.000", std::string(800, '9'), "0." + std::string(400, '0') + "1", "12345678901234567890123" };
+        std::uniform_int_distribution<int> L(1, 30);
+        const char alphabet[] = "0123456789.eE+-";
+        for (int i = 0; i < 200000; i++) {
+            std::string t;
+            for (int n = L(rng) % 12 + 1; n > 0; n--) t += alphabet[rng() % 15];
+            in.push_back(t);
+        }
+        long agree = 0, bad = 0, taken = 0;
+        for (const std::string &t : in) {
+            const char *b = t.data(), *e = b + t.size();
+            double x = 0, y = 0;
+            int range = 0;
+            size_t a = dhio_parse_plain(b, e, &x);
+            size_t c = dhio_parse(b, e, &y, &range);
+            bool ok = a == 0 || (a == c && !range && std::memcmp(&x, &y, sizeof x) == 0);
+            if (a) taken++;
+            if (ok) agree++;
+            else if (bad++ < 5)
+                printf("# '%s': dhio_parse_plain %zu %.17g, dhio_parse %zu %.17g range %d\n", t.c_str(), a, x, c, y, range);
+        }
+        char w[160];
+        snprintf(w, sizeof w, "dhio_parse_plain agrees with dhio_parse on %zu strings (%ld taken)", in.size(), taken);
+        report(bad == 0, w);
+        // and takes every number dhio_format writes
+        long missed = 0;
+        for (int i = 0; i < 200000; i++) {
+            double x = from_bits(rng());
+            if (!std::isfinite(x)) continue;
+            char b[40];
+            int n = dhio_format(x, b);
+            double y;
+            if (dhio_parse_plain(b, b + n, &y) != (size_t)n || !(y == x || (x == 0 && y == 0))) missed++;
+        }
+        report(missed == 0, "dhio_parse_plain reads back every finite dhio_format output");
     }
     printf("1..%d\n", g_test);
     return g_failed ? 1 : 0;
