@@ -545,6 +545,18 @@ static const char *nonfinite_item(const dh_item *items, int n)
     return NULL;
 }
 
+/* "<stdin>:LINE" (line >= 1) as snprintf's "%ld" writes it, without printf: it runs once a
+ * record, and printf was 4% of streaming fk */
+static void stdin_where(char *w, long line)
+{
+    char d[24];
+    int n = 0;
+    do d[n++] = (char)('0' + line % 10); while ((line /= 10) > 0);
+    memcpy(w, "<stdin>:", 8);
+    for (int i = 0; i < n; i++) w[8 + i] = d[n - 1 - i];
+    w[8 + n] = 0;
+}
+
 /* returns 0, or 1 when the record failed (message printed) */
 static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
 {
@@ -709,7 +721,7 @@ int main(int argc, char **argv)
             size_t len;
             int r = dh_read_line(&rd, &line, &len);
             if (r == DH_READ_EOF) break;
-            snprintf(where, sizeof where, "<stdin>:%ld", rd.line);
+            stdin_where(where, rd.line);
             int bad = 0;
             if (r == DH_READ_ERROR) die(EXIT_USAGE, "<stdin>: read error: %s", strerror(errno));
             if (r == DH_READ_TOOLONG) {

@@ -7,7 +7,7 @@
 // operation it prints ns per call for dhsolve and KDL, the ratio dhsolve/KDL and the largest
 // difference between the two results relative to the largest entry (so the two libraries are
 // seen to compute the same thing).  a timing is the median over repeats of (time of a run of
-// calls cycling through NSTATE fixed-seed states) / calls.  nothing here is asserted.
+// calls cycling through NSTATE fixed-seed states) / calls, in CPU time of the thread.  nothing here is asserted.
 //
 // the KDL chain is built from dhsolve's compiled model: standard DH -> one segment per link,
 // Joint RotZ/TransZ (scale = the coupling coefficient) with Frame::DH; modified DH -> a fixed
@@ -39,7 +39,6 @@ extern "C" {
 #include <kdl/utilities/svd_eigen_HH.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,6 +50,7 @@ extern "C" {
 #include <vector>
 
 #include <sys/utsname.h>
+#include <time.h>
 #include <unistd.h>
 
 namespace {
@@ -62,7 +62,13 @@ int g_repeats = 7;
 double g_run_ms = 20;           // length of one timed run
 volatile double g_sink;         // keeps results alive
 
-using clk = std::chrono::steady_clock;
+// CPU time of this thread: on a shared machine, time spent descheduled does not count
+double now_ns()
+{
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e9 * (double)t.tv_sec + (double)t.tv_nsec;
+}
 
 // median ns per call of f(state) over g_repeats runs of `calls` calls each
 double time_ns(const std::function<void(int)> &f)
@@ -70,9 +76,9 @@ double time_ns(const std::function<void(int)> &f)
     // calibrate: double the call count until a run takes ~g_run_ms / 4
     long calls = 1;
     for (;;) {
-        auto t0 = clk::now();
+        double t0 = now_ns();
         for (long i = 0; i < calls; i++) f((int)(i % NSTATE));
-        double ms = std::chrono::duration<double, std::milli>(clk::now() - t0).count();
+        double ms = (now_ns() - t0) / 1e6;
         if (ms >= g_run_ms / 4 || calls > (1L << 30)) {
             double per = ms / (double)calls;
             calls = std::max(1L, (long)(g_run_ms / std::max(per, 1e-9)));
@@ -82,9 +88,9 @@ double time_ns(const std::function<void(int)> &f)
     }
     std::vector<double> ns;
     for (int r = 0; r < g_repeats; r++) {
-        auto t0 = clk::now();
+        double t0 = now_ns();
         for (long i = 0; i < calls; i++) f((int)(i % NSTATE));
-        ns.push_back(std::chrono::duration<double, std::nano>(clk::now() - t0).count() / (double)calls);
+        ns.push_back((now_ns() - t0) / (double)calls);
     }
     std::sort(ns.begin(), ns.end());
     return ns[ns.size() / 2];
@@ -505,7 +511,7 @@ int main(int argc, char **argv)
 
     struct utsname u;
     uname(&u);
-    printf("dhsolve kernels vs Orocos KDL %s, ns per call, median of %d runs of ~%g ms, %d states (seed 42)\n",
+    printf("dhsolve kernels vs Orocos KDL %s, ns per call (thread CPU time), median of %d runs of ~%g ms, %d states (seed 42)\n",
            KDL_VERSION_STRING, g_repeats, g_run_ms, NSTATE);
     printf("machine: %s, %ld cores, %s %s; compiler: g++ %s\n", cpu_name().c_str(), sysconf(_SC_NPROCESSORS_ONLN),
            u.sysname, u.release, __VERSION__);

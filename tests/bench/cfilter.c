@@ -5,9 +5,10 @@
  *                         16 numbers of T a line on stdout (printf %.17g): the textbook filter
  *   cfilter gen N G SEED  N lines of G uniform random numbers in [-pi, pi] (%.17g), fixed seed
  *   cfilter time OUT CMD [ARGS...]
- *                         runs CMD (stdin, stdout as given), writes "seconds peak_rss_kb status"
- *                         to the file OUT: wall time (CLOCK_MONOTONIC) and the child's
- *                         ru_maxrss (getrusage), so no /usr/bin/time is needed
+ *                         runs CMD (stdin, stdout as given), writes "seconds peak_rss_kb status
+ *                         cpu_seconds" to the file OUT: wall time (CLOCK_MONOTONIC), the
+ *                         child's ru_maxrss and user + system time (getrusage), so no
+ *                         /usr/bin/time is needed
  *
  * the UR5 table is robots/ur5.dh's (standard DH, d a alpha):
  *   0.089159 0 90 | 0 -0.425 0 | 0 -0.39225 0 | 0.10915 0 90 | 0.09465 0 -90 | 0.0823 0 0
@@ -103,8 +104,9 @@ static int run_time(const char *out, char **cmd)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     FILE *f = fopen(out, "w");
     if (!f) { perror(out); return 2; }
-    fprintf(f, "%.6f %ld %d\n", (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
-            ru.ru_maxrss, WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st));
+    double cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    fprintf(f, "%.6f %ld %d %.6f\n", (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec),
+            ru.ru_maxrss, WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st), cpu);
     return fclose(f) ? 2 : 0;
 }
 

@@ -33,7 +33,7 @@ run() {  # label verb cmd...: time it, compare with the serial output, print a r
     label=$1 verb=$2
     shift 2
     "$CF" time "$tmp/t" "$@" < "$tmp/q.$verb" > "$tmp/out"
-    read -r s k st < "$tmp/t"
+    read -r s k st c < "$tmp/t"
     [ "$st" = 0 ] || { echo "parallel.sh: $label exited with status $st" >&2; exit 1; }
     if cmp -s "$tmp/out" "$tmp/serial.$verb"; then same="identical, in order"; else same="DIFFERS"; fi
     awk -v l="$label" -v s="$s" -v n="$N" -v b="$base" -v c="$same" \
@@ -45,7 +45,7 @@ echo "GNU parallel: $N UR5 records a verb from a file, $CORES cores, stdout to a
 printf '  %-52s %10s %8s  %s\n' "command" "records/s" "vs alone" "output vs dhsolve alone"
 for verb in $VERBS; do
     "$CF" time "$tmp/t" "$DHSOLVE" "$verb" "$ROBOT" < "$tmp/q.$verb" > "$tmp/serial.$verb"
-    read -r s k st < "$tmp/t"
+    read -r s k st c < "$tmp/t"
     base=$(awk -v s="$s" -v n="$N" 'BEGIN { print n / s }')
     awk -v l="dhsolve $verb (alone)" -v b="$base" 'BEGIN { printf "  %-52s %10.0f %7.2fx\n", l, b, 1 }'
     j=1

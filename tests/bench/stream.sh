@@ -27,44 +27,46 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 "$CF" gen "$N" 6 1 > "$tmp/q.txt"       # fk, jac, rank: q
 "$CF" gen "$N" 18 2 > "$tmp/qqq.txt"    # id: q qd qdd
 
-# best_of REPS INPUT CMD...: prints "seconds peak_kb" of the fastest run
+# best_of REPS INPUT CMD...: prints "seconds peak_kb cpu_seconds" of the fastest run
 best_of() {
     reps=$1 input=$2
     shift 2
-    best="" kb=0
+    best="" kb=0 bcpu=""
     i=0
     while [ "$i" -lt "$reps" ]; do
         "$CF" time "$tmp/t" "$@" < "$input" > /dev/null
-        read -r s k st < "$tmp/t"
+        read -r s k st c < "$tmp/t"
         [ "$st" = 0 ] || { echo "stream.sh: $* exited with status $st" >&2; exit 1; }
         best=$(awk -v a="$s" -v b="$best" 'BEGIN { print (b == "" || a < b) ? a : b }')
+        bcpu=$(awk -v a="$c" -v b="$bcpu" 'BEGIN { print (b == "" || a < b) ? a : b }')
         [ "$k" -gt "$kb" ] && kb=$k
         i=$((i + 1))
     done
-    echo "$best $kb"
+    echo "$best $kb $bcpu"
 }
 
-row() {  # label seconds kb bytes_in
-    awk -v l="$1" -v s="$2" -v k="$3" -v b="$4" -v n="$N" \
-        'BEGIN { printf "  %-44s %12.0f %9.1f %10.1f MB\n", l, n / s, b / s / 1e6, k / 1024 }'
+row() {  # label seconds kb cpu_seconds bytes_in
+    awk -v l="$1" -v s="$2" -v k="$3" -v c="$4" -v b="$5" -v n="$N" \
+        'BEGIN { printf "  %-40s %11.0f %11.0f %8.1f %9.1f MB\n", l, n / s, n / c, b / s / 1e6, k / 1024 }'
 }
 
 bytes6=$(wc -c < "$tmp/q.txt")
 bytes18=$(wc -c < "$tmp/qqq.txt")
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
 echo
-echo "stream: $N UR5 records from a file, stdout to /dev/null, best of $REPS (wall clock)"
+echo "stream: $N UR5 records from a file, stdout to /dev/null, best of $REPS"
+echo "(records/s: wall clock; per CPU s: records per second of user + system time)"
 echo "machine: $cpu, $(nproc) cores; input: $(awk -v b="$bytes6" -v n="$N" 'BEGIN { printf "%.0f", b / n }') bytes a record (6 x %.17g)"
-printf '  %-44s %12s %9s %13s\n' "program" "records/s" "MB/s in" "peak RSS"
+printf '  %-40s %11s %11s %8s %12s\n' "program" "records/s" "per CPU s" "MB/s in" "peak RSS"
 set -- $(best_of "$REPS" "$tmp/q.txt" "$CF" fk)
-row "C filter: strtod, UR5 fk, printf %.17g" "$1" "$2" "$bytes6"
+row "C filter: strtod, UR5 fk, printf %.17g" "$1" "$2" "$3" "$bytes6"
 for verb in fk jac rank; do
     set -- $(best_of "$REPS" "$tmp/q.txt" "$DHSOLVE" "$verb" "$ROBOT")
-    row "dhsolve $verb" "$1" "$2" "$bytes6"
+    row "dhsolve $verb" "$1" "$2" "$3" "$bytes6"
 done
 if "$DHSOLVE" --help 2>/dev/null | grep -q '^  id '; then
     set -- $(best_of "$REPS" "$tmp/qqq.txt" "$DHSOLVE" id "$ROBOT")
-    row "dhsolve id (18 numbers a record)" "$1" "$2" "$bytes18"
+    row "dhsolve id (18 numbers a record)" "$1" "$2" "$3" "$bytes18"
 fi
 
 # the two fk outputs agree (the C filter prints %.17g, dhsolve the shortest round trip)
@@ -80,6 +82,6 @@ echo
 echo "peak memory of dhsolve fk against the stream length (records through a pipe):"
 for n in $MEM; do
     "$CF" gen "$n" 6 3 | "$CF" time "$tmp/t" "$DHSOLVE" fk "$ROBOT" > /dev/null
-    read -r s k st < "$tmp/t"
+    read -r s k st c < "$tmp/t"
     awk -v n="$n" -v s="$s" -v k="$k" 'BEGIN { printf "  %9d records  %8.1f MB peak RSS  (%.0f records/s with the generator)\n", n, k / 1024, n / s }'
 done
