@@ -140,6 +140,12 @@ nsx ip link set lo up
 RMEM_MAX=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 212992)
 RB=$(( RMEM_MAX < 8388608 ? RMEM_MAX : 8388608 ))
 RATE=${LCM_TEST_RATE:-20000}
+# a stock kernel (rmem_max 208 KiB) holds ~160 small datagrams: pace slower there
+# (LCM-TESTING.md §6); this project's machines have 4 MiB
+if [ "$RMEM_MAX" -lt 1048576 ] && [ -z "${LCM_TEST_RATE:-}" ]; then
+    RATE=5000
+    note "net.core.rmem_max=$RMEM_MAX is small: publishing at $RATE msg/s"
+fi
 URL="udpm://$GROUP:$PORT?ttl=0&recv_buf_size=$RB"
 note "mode=$MODE namespace=${NS:-unshare} rmem_max=$RMEM_MAX url=$URL rate=$RATE"
 
