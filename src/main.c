@@ -640,6 +640,7 @@ int main(int argc, char **argv)
         if (fflush(stdout) || ferror(stdout)) write_failed();
         dh_free(m);
         free(o.values);
+        free(o.ranges);
         return 0;
     }
 

@@ -15,6 +15,9 @@ FUZZ_CXXFLAGS := -std=c++17 -g -O1 -MMD -MP $(FUZZ_SAN) -isystem /usr/include/ei
 # the modules a target reaches: the parser and compiler, the records, the kernels they feed
 FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile records kin rank numio la_eigen)
 FUZZ_BIN      := $(patsubst tests/fuzz/fuzz_%.c,$(FUZZ_BUILD)/fuzz_%,$(wildcard tests/fuzz/fuzz_*.c))
+# the LCM packet check (fuzz_lcm) also needs the LCM edge and the generated message code
+FUZZ_LCM_OBJ  := $(FUZZ_BUILD)/lcmio.o $(LCM_TYPES:src/%.lcm=$(FUZZ_BUILD)/gen/%.o)
+FUZZ_CFLAGS   += -I$(GEN_C)
 
 $(FUZZ_BUILD)/%.o: src/%.c
 	@mkdir -p $(@D)
@@ -24,11 +27,19 @@ $(FUZZ_BUILD)/%.o: src/%.cpp
 	@mkdir -p $(@D)
 	$(FUZZ_CXX) $(FUZZ_CXXFLAGS) -c $< -o $@
 
+$(FUZZ_BUILD)/gen/%.o: $(GEN_C)/%.c $(GEN_H)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
+
+$(FUZZ_BUILD)/lcmio.o: $(GEN_H)
+$(FUZZ_BUILD)/fuzz_lcm: $(FUZZ_LCM_OBJ)
+$(FUZZ_BUILD)/fuzz_lcm: FUZZ_LIBS = $(FUZZ_LCM_OBJ) $(LCM_LIBS) -lpthread
+
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@.o
-	$(FUZZ_CXX) -fsanitize=fuzzer,address,undefined $@.o $(FUZZ_OBJ) -o $@ -lm
+	$(FUZZ_CXX) -fsanitize=fuzzer,address,undefined $@.o $(FUZZ_OBJ) $(FUZZ_LIBS) -o $@ -lm
 
-.SECONDARY: $(FUZZ_OBJ)
+.SECONDARY: $(FUZZ_OBJ) $(FUZZ_LCM_OBJ)
 fuzz-build: $(FUZZ_BIN)
 
 fuzz: $(FUZZ_BIN)
@@ -55,4 +66,4 @@ clean-reliability:
 	rm -rf $(FUZZ_BUILD)
 clean: clean-reliability
 
--include $(wildcard $(FUZZ_BUILD)/*.d)
+-include $(wildcard $(FUZZ_BUILD)/*.d $(FUZZ_BUILD)/gen/*.d)

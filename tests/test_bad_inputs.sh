@@ -126,6 +126,8 @@ file | tests/bad/gravity_q_bad.dh | 3 | @:5:13: joint variable not allowed here
 file | tests/bad/param_q_bad.dh | 3 | @:5:9: joint variable not allowed here
 file | tests/bad/param_reserved_bad.dh | 3 | @:5:7: 'q3' is reserved and cannot be a param
 file | tests/bad/param_pi_bad.dh | 3 | @:5:7: 'pi' is reserved and cannot be a param
+file | tests/bad/param_self_bad.dh | 3 | @:4:9: undefined name 'a'
+file | tests/bad/param_forward_bad.dh | 3 | @:4:13: undefined name 'b'
 file | tests/bad/both_bad.dh | 3 | @:6:6: joint variable in both theta and d
 file | tests/bad/alpha_q_bad.dh | 3 | @:6:10: joint variable not allowed in alpha (only theta or d may hold one)
 file | tests/bad/fixed_bad.dh | 3 | @:5:1: no joint variable: every link is fixed

@@ -5,9 +5,10 @@
 # a crash, leak, timeout or out-of-memory input is copied to tests/fuzz/regress/NAME-<sha1>
 # (tests/test_fuzz_regress.sh replays those through ./dhsolve) and the run fails.
 # FUZZ_MERGE=1 merges the new inputs that add coverage into tests/fuzz/corpus/NAME.
-# prints one summary line per target: executions, cov: and ft: as libFuzzer counts them.
+# prints one summary line per target (executions, cov: and ft: as libFuzzer counts them),
+# then "N passed, M failed" over the targets, as tests/run.sh does for the suite (.ci/run).
 secs=${1:?seconds}; build=${2:?build dir}; shift 2
-fail=0
+fail=0 npass=0 nfail=0
 for bin in "$@"; do
     name=${bin##*/fuzz_}
     work=$build/corpus/$name
@@ -16,6 +17,7 @@ for bin in "$@"; do
     case $name in
         robotfile) cp robots/*.dh tests/bad/*.dh "$work"/ 2>/dev/null ;;
         record) cp tests/bad/*.txt "$work"/ 2>/dev/null ;;
+        lcm) ;;   # tests/fuzz/corpus/lcm holds encoded joint states
     esac
     dict=
     [ -f "tests/fuzz/$name.dict" ] && dict=-dict=tests/fuzz/$name.dict
@@ -39,15 +41,19 @@ for bin in "$@"; do
         rm -f "$a"
         found=$((found + 1))
     done
+    grep "^fuzz_$name: " "$log" | tail -1   # a target's own count (fuzz_lcm: packets accepted)
     printf 'fuzz_%s: %s s, %s executions (%s/s), cov: %s ft: %s corpus: %s, %d crash input(s), exit %s\n' \
         "$name" "$secs" "${execs:-?}" "${speed:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" "$found" "$rc"
     if [ "$rc" -ne 0 ] || [ "$found" -ne 0 ]; then
-        fail=1
+        fail=1 nfail=$((nfail + 1))
         grep -E 'ERROR|SUMMARY|#[0-9]+ in ' "$log" | head -20
+    else
+        npass=$((npass + 1))
     fi
     if [ "${FUZZ_MERGE:-0}" = 1 ]; then
         "$bin" -set_cover_merge=1 -max_len=16384 "tests/fuzz/corpus/$name" "$work" >"$build/merge_$name.log" 2>&1
         echo "fuzz_$name: tests/fuzz/corpus/$name holds $(ls "tests/fuzz/corpus/$name" | wc -l) inputs"
     fi
 done
+echo "$npass passed, $nfail failed"
 exit $fail
