@@ -1,32 +1,41 @@
-/* dyn.c - Lagrangian dynamics by numeric differentiation of D(q) and V(q).
+/* dyn.c - Lagrangian dynamics by numeric differentiation of D(q) and V(q), and an exact
+ * recursive Newton-Euler path for tau.
+ *
+ * link variables and the coupling
+ *   every moving link l (a "joint") has a variable v_l = sum_t coef_t q_(idx_t).  all work is
+ *   done per chain in these variables, then carried to q by the chain rule, exactly:
+ *     D_q = sum_chains M^T D_v M,   dD_q/dq_k = sum_l M_lk M^T (dD_v/dv_l) M,
+ *     phi_q = M^T phi_v,   tau_q = M^T tau_v,   with M_lk = coefficient of q_k in v_l.
+ *   in link variables a perturbation of v_l moves the links from l to the end of its chain
+ *   rigidly: a turn (slide) about (along) joint l's axis at q.  no forward kinematics per
+ *   sample, and nothing before l changes.
+ *
+ * mass matrix (exact, no differentiation): the sum over links of Jv^T m Jv + Jw^T R I R^T Jw,
+ * grouped by the deepest link: d_ij (i <= j) = S_i . F_j, F_j = the momentum of the links that
+ * joint j moves (their composite inertia about joint j's point) at unit rate of joint j, S_i
+ * joint i's twist (its Jacobian column).  O(n^2) instead of O(n^3).
  *
  * error of the derivatives (the man page repeats this)
  *   stencil  S(h) = [8 (f(x+h) - f(x-h)) - (f(x+2h) - f(x-2h))] / (12 h)
  *   truncation  S(h) - f'(x) = -h^4 f^(5)(xi) / 30 for some xi in [x-2h, x+2h]
  *   rounding    each sample carries an absolute error <= delta, so <= 18 delta / (12 h)
- *               = 1.5 delta / h; the perturbed argument x + jh is itself rounded, which
- *               adds <= 1.5 (ulp(x)/2) |f'| / h
- *   revolute: D is a trigonometric polynomial of degree <= 2 p_k in q_k (each link transform
- *   is linear in cos/sin of its angle, D is quadratic in the transforms; p_k = sum of
- *   |coefficient| of q_k over the links of one chain, max over chains), V of degree <= p_k.
- *   with c_k = the power of two >= p_k and h = 2^-10 / c_k, |f^(5)| <= (2 c_k)^5 A
- *   (A = sum of the absolute trigonometric coefficients of the entry), so
- *     truncation <= 32 c_k 2^-40 / 30 A ~ 9.7e-13 c_k A,
- *     rounding   <= 1536 c_k delta ~ 3.4e-12 c_k max|D| for delta = 10 eps max|D|.
- *   h = 2^-10 is near the minimiser of the sum (h^5 = 45 delta / (4 max|f^(5)|)).
- *   prismatic: D is quadratic and V linear in q_k (d enters only translations), so the
- *   3-point central difference is exact up to rounding, delta / h with h = 2^-3 max(1,|q_k|).
+ *               = 1.5 delta / h.  the samples are taken by moving vectors and inertias, never
+ *               by rounding x + h to a double, so no error from the argument.
+ *   revolute v_l: D is a trigonometric polynomial of degree <= 2 in v_l (each link transform is
+ *   linear in cos/sin of its angle, D is quadratic in the transforms), V of degree 1.  with
+ *   h = 2^-10, |f^(5)| <= 2^5 A (A = sum of the absolute trigonometric coefficients), so
+ *     truncation <= 32 2^-40 / 30 A ~ 9.7e-13 A,
+ *     rounding   <= 1536 delta ~ 3.4e-12 max|D| for delta = 10 eps max|D|,
+ *   and dD_q/dq_k carries at most sum_l |M_lk| times that.
+ *   prismatic v_l: D is quadratic and V linear in it (d enters only translations), so the
+ *   3-point central difference is exact up to rounding, delta / h with h = 2^-3 max(1,|v_l|).
  *
- * cost: perturbing q_k changes only the links from the first link that uses q_k to the end
- * of each chain; the contributions of the other links cancel in f(x+h) - f(x-h), so they are
- * not evaluated. the perturbed frames need no forward kinematics: a change delta of the
- * variable of link l turns (slides) every later frame of its chain about (along) joint l's
- * axis, so T_i(q + delta e_k) = M_l1 M_l2 ... T_i(q) with the rigid motions M of the links
- * l1 < l2 < ... <= i that use q_k, all built from the frames at q.  when q_k enters a chain
- * only at its first moving link the whole chain moves rigidly and D (inner products of
- * Jacobian columns, rotated together) does not change: dD/dq_k = 0 exactly, no sample.
- * likewise the entries d_ab whose columns a, b both turn with the last link that uses q_k
- * keep their value; they are not evaluated and their derivative is exactly 0.
+ * what a sample is: the parts of D (or V) that move with v_l, at v_l +- h, +- 2h: the
+ * composite forces F_j (j >= l) turned about joint l's axis, and the composite inertia of the
+ * links that l moves, turned; d_ij for i, j >= l are unchanged (everything there turns
+ * together) and are not evaluated.  entries are linear in the moved forces and inertia, so
+ * the stencil is taken on those and the (linear) products with the twists come after: the same
+ * value as the stencil of the entries, in fewer operations.
  */
 #include <math.h>
 #include <stdio.h>
@@ -38,23 +47,35 @@
 #include "la.h"
 
 struct dh_dyn {
-    int n, nlink, nchain;
-    dh_kin *kin;        /* frames at q */
-    dh_kin *kp;         /* frames at q + delta e_k (the unaffected ones copied from kin) */
-    double *J;          /* (6 x n) point Jacobian */
-    double *s1, *s2;    /* (n x n) stencil samples */
-    double *dD;         /* (n x n x n) derivative of D */
-    double *D, *C;      /* (n x n) for inverse/forward/energy */
-    double *g, *b, *f;  /* (n) gravity, right-hand side, friction */
+    int n, nlink, nchain, nj;
+    int simple;             /* one chain whose joints are q_0 .. q_(n-1) in order, coefficient 1 */
+    dh_kin *kin;            /* frames at q */
+    /* joints (links with a variable), chain by chain in file order */
+    int *jlink;             /* (nj) link of joint j */
+    int *jfirst;            /* (nchain + 1) joints of chain c: jfirst[c] .. jfirst[c+1]-1 */
+    int *jof;               /* (nlink) joint of link l, -1 when it has no variable */
+    unsigned char *jpri;    /* (nj) prismatic */
+    unsigned char *body;    /* (nlink) carries mass or inertia and moves with some joint */
+    /* per link at q, base axes */
+    double *lc;             /* (nlink x 3) centre of mass */
+    double *lI;             /* (nlink x 6) inertia about the com: xx yy zz xy xz yz */
+    double *lf, *ln;        /* (nlink x 3) newton-euler: force, moment about the com */
+    /* per joint at q */
+    double *jz, *jp;        /* (nj x 3) axis, its point (origin of the frame that carries it) */
+    double *cm;             /* (nj) mass the joint moves */
+    double *ch;             /* (nj x 3) its first moment about jp */
+    double *cJ;             /* (nj x 6) its inertia about jp */
+    double *Fn, *Ff;        /* (nj x 3) its momentum at unit joint rate: moment about jp, force */
+    double *vd, *vdd, *tv;  /* (nj) link-variable rates; torques / forces per joint */
+    double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
+    double *dF;             /* (nj x 6) stencil of the moved momenta */
+    double *J;              /* (6 x n) point Jacobian */
+    /* generalized coordinates */
+    double *dD;             /* (n x n x n) derivative of D */
+    double *D, *C;          /* (n x n) for inverse/forward/energy */
+    double *g, *b, *f;      /* (n) gravity, right-hand side, friction */
     double *qs, *vs, *a, *accq, *accv;  /* (n) runge-kutta stages */
-    int *aff;           /* (n x nchain) first link of chain c that moves with q_k, else chain end */
-    int *dzero;         /* (n) D does not depend on q_k */
-    unsigned char *rot; /* (n x nchain x n) coordinate a turns rigidly with the last link of
-                         * chain c that uses q_k: entries (a, b) both marked do not change */
-    double *hrev;       /* (n) revolute step 2^-10 / c_k */
-    int *col_first;     /* (nlink + 1) coordinates that move link i: col[col_first[i] ..) */
-    int *col;           /* ascending within a link */
-    unsigned char *mark;    /* (n) scratch for alloc */
+    double h, sv[4];        /* revolute step 2^-10; sin h, 1 - cos h, sin 2h, 1 - cos 2h */
 };
 
 const char *dh_dyn_strerror(int err)
@@ -151,43 +172,62 @@ void dh_dyn_free(dh_dyn *w)
 {
     if (!w) return;
     dh_kin_free(w->kin);
-    dh_kin_free(w->kp);
-    free(w->J);
-    free(w->aff);
-    free(w->col_first);
-    free(w->col);
-    free(w->rot);
+    free(w->jlink);
+    free(w->jpri);
+    free(w->lc);
     free(w);
+}
+
+/* a link is a joint when it has a variable (a fixed link or a constant angle is not) */
+static int is_joint(const dh_model *m, int l)
+{
+    return m->link_type[l] != DH_FIXED && m->term_first[l + 1] > m->term_first[l];
 }
 
 dh_dyn *dh_dyn_alloc(const dh_model *m)
 {
-    int n = m->nq, L = m->nlink, nc = m->nchain;
+    int n = m->nq, L = m->nlink, nc = m->nchain, nj = 0;
+    for (int l = 0; l < L; l++) nj += is_joint(m, l);
     size_t nn = (size_t)n * n;
     dh_dyn *w = calloc(1, sizeof *w);
     if (!w) return NULL;
     w->n = n;
     w->nlink = L;
     w->nchain = nc;
+    w->nj = nj;
     w->kin = dh_kin_alloc(m);
-    w->kp = dh_kin_alloc(m);
+    w->jlink = calloc((size_t)nj + nc + 1 + L + 1, sizeof(int));
+    w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 6 * (size_t)n + 4 * nn + nn * n + 10 * (size_t)n;
-    w->J = calloc(nd ? nd : 1, sizeof(double));
-    w->aff = calloc((size_t)n * nc + n + n + 1, sizeof(int));
-    w->col_first = calloc((size_t)L + 1, sizeof(int));
-    w->col = calloc((size_t)L * n + 1, sizeof(int));
-    w->rot = calloc((size_t)n * nc * n + 1, 1);
-    if (!w->kin || !w->kp || !w->J || !w->aff || !w->col_first || !w->col || !w->rot) {
+    size_t nd = 15 * (size_t)L + 37 * (size_t)nj + nn * n + 2 * nn + 14 * (size_t)n;
+    w->lc = calloc(nd ? nd : 1, sizeof(double));
+    if (!w->kin || !w->jlink || !w->jpri || !w->lc) {
         dh_dyn_free(w);
         return NULL;
     }
-    double *p = w->J + 6 * (size_t)n;
-    w->s1 = p; p += nn;
-    w->s2 = p; p += nn;
+    w->jfirst = w->jlink + nj;
+    w->jof = w->jfirst + nc + 1;
+    w->body = w->jpri + nj;
+    double *p = w->lc + 3 * (size_t)L;
+    w->lI = p; p += 6 * (size_t)L;
+    w->lf = p; p += 3 * (size_t)L;
+    w->ln = p; p += 3 * (size_t)L;
+    w->jz = p; p += 3 * (size_t)nj;
+    w->jp = p; p += 3 * (size_t)nj;
+    w->cm = p; p += nj;
+    w->ch = p; p += 3 * (size_t)nj;
+    w->cJ = p; p += 6 * (size_t)nj;
+    w->Fn = p; p += 3 * (size_t)nj;
+    w->Ff = p; p += 3 * (size_t)nj;
+    w->vd = p; p += nj;
+    w->vdd = p; p += nj;
+    w->tv = p; p += nj;
+    w->S = p; p += 6 * (size_t)nj;
+    w->dF = p; p += 6 * (size_t)nj;
+    w->J = p; p += 6 * (size_t)n;
+    w->dD = p; p += nn * n;
     w->D = p; p += nn;
     w->C = p; p += nn;
-    w->dD = p; p += nn * n;
     w->g = p; p += n;
     w->b = p; p += n;
     w->f = p; p += n;
@@ -196,112 +236,209 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->a = p; p += n;
     w->accq = p; p += n;
     w->accv = p; p += n;
-    w->hrev = p; p += n;
-    w->mark = (unsigned char *)p;   /* n bytes fit in the last n doubles */
 
-    w->dzero = w->aff + (size_t)n * nc;
-    for (int k = 0; k < n; k++) {
-        int zero = 1;
-        double pk = 1;
-        for (int c = 0; c < nc; c++) {
-            int f = first_use(m, c, k), uses = 0;
-            double sum = 0;
-            w->aff[k * nc + c] = f;
-            for (int l = m->chain_first[c]; l < m->chain_first[c + 1]; l++) {
-                for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
-                    if (m->term_q[t] == k) sum += fabs(m->term_coef[t]);
-                if (link_uses(m, l, k)) uses++;
-                else if (l < f && m->term_first[l + 1] > m->term_first[l]) zero = 0;
-            }
-            /* rigid motion of the whole chain only when q_k moves just its first moving link */
-            if (uses > 1) zero = 0;
-            if (sum > pk) pk = sum;
-        }
-        w->dzero[k] = zero;
-        /* columns of coordinates used only from the last link l that uses q_k on turn with
-         * everything after l (joint l's own axis is fixed by its motion): their inner
-         * products, and so those entries of D, stay as they are */
-        for (int c = 0; c < nc; c++) {
-            int last = -1;
-            for (int l = m->chain_first[c]; l < m->chain_first[c + 1]; l++)
-                if (link_uses(m, l, k)) last = l;
-            if (last < 0) continue;
-            for (int a = 0; a < n; a++) {
-                int f = first_use(m, c, a);
-                w->rot[((size_t)k * nc + c) * n + a] = f < m->chain_first[c + 1] && f >= last;
-            }
-        }
-        double c = 1;
-        while (c < pk) c *= 2;
-        w->hrev[k] = ldexp(1.0, -10) / c;
-    }
-
-    /* coordinates that move each link: those used by the links up to it in its chain */
-    int at = 0;
+    int j = 0;
     for (int c = 0; c < nc; c++) {
-        memset(w->mark, 0, (size_t)n);
+        w->jfirst[c] = j;
+        int moved = 0;
         for (int l = m->chain_first[c]; l < m->chain_first[c + 1]; l++) {
-            for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
-                if (m->term_coef[t] != 0) w->mark[m->term_q[t]] = 1;
-            w->col_first[l] = at;
-            for (int k = 0; k < n; k++)
-                if (w->mark[k]) w->col[at++] = k;
+            w->jof[l] = -1;
+            if (is_joint(m, l)) {
+                w->jof[l] = j;
+                w->jlink[j] = l;
+                w->jpri[j] = m->link_type[l] == DH_PRISMATIC;
+                j++;
+                moved = 1;
+            }
+            /* links before the first joint of their chain never move: no part in anything */
+            w->body[l] = moved && link_has_inertia(m, l);
         }
     }
-    w->col_first[L] = at;
+    w->jfirst[nc] = j;
+    w->simple = nc == 1 && nj == n;
+    for (int i = 0; i < nj && w->simple; i++) {
+        int l = w->jlink[i], t = m->term_first[l];
+        w->simple = m->term_first[l + 1] == t + 1 && m->term_q[t] == i && m->term_coef[t] == 1;
+    }
+    w->h = ldexp(1.0, -10);
+    w->sv[0] = sin(w->h);
+    w->sv[1] = 2 * sin(0.5 * w->h) * sin(0.5 * w->h);
+    w->sv[2] = sin(2 * w->h);
+    w->sv[3] = 2 * sin(w->h) * sin(w->h);
     return w;
 }
 
-/* add the (upper triangle) mass-matrix contribution of link l; needs dh_fk */
-static void mass_link(const dh_model *m, dh_dyn *w, dh_kin *kin, int l, const unsigned char *rot,
-                      double *D)
+/* ---- small vectors ---- */
+
+static inline double dot3(const double *a, const double *b)
 {
-    if (!link_has_inertia(m, l)) return;
-    int n = w->n;
-    const dh_frame *fr = &kin->frame[l];
-    const double *R = fr->R, *c = m->com + 3 * l, *I = m->inertia + 9 * l;
-    double p[3], RI[9], Ib[9];
-    for (int r = 0; r < 3; r++)
-        p[r] = R[3 * r] * c[0] + R[3 * r + 1] * c[1] + R[3 * r + 2] * c[2] + fr->p[r];
-    /* inertia about the com in base axes: R I R^T */
-    for (int r = 0; r < 3; r++)
-        for (int s = 0; s < 3; s++)
-            RI[3 * r + s] = R[3 * r] * I[s] + R[3 * r + 1] * I[3 + s] + R[3 * r + 2] * I[6 + s];
-    for (int r = 0; r < 3; r++)
-        for (int s = 0; s < 3; s++)
-            Ib[3 * r + s] = RI[3 * r] * R[3 * s] + RI[3 * r + 1] * R[3 * s + 1] + RI[3 * r + 2] * R[3 * s + 2];
-    double *J = w->J;
-    dh_jac_point(m, kin, l, p, J);
-    double ml = m->mass[l];
-    const int *col = w->col + w->col_first[l];
-    int ncol = w->col_first[l + 1] - w->col_first[l];
-    for (int x = 0; x < ncol; x++) {
-        int a = col[x];
-        double va0 = J[a], va1 = J[n + a], va2 = J[2 * n + a];
-        double wa0 = J[3 * n + a], wa1 = J[4 * n + a], wa2 = J[5 * n + a];
-        double u0 = Ib[0] * wa0 + Ib[1] * wa1 + Ib[2] * wa2;
-        double u1 = Ib[3] * wa0 + Ib[4] * wa1 + Ib[5] * wa2;
-        double u2 = Ib[6] * wa0 + Ib[7] * wa1 + Ib[8] * wa2;
-        int ra = rot && rot[a];
-        for (int y = x; y < ncol; y++) {
-            int b = col[y];
-            if (ra && rot[b]) continue;
-            D[a * n + b] += ml * (va0 * J[b] + va1 * J[n + b] + va2 * J[2 * n + b])
-                          + u0 * J[3 * n + b] + u1 * J[4 * n + b] + u2 * J[5 * n + b];
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* o = a x b; o may alias neither */
+static inline void cross3(const double *a, const double *b, double *restrict o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* o += a x b */
+static inline void cross3_add(const double *a, const double *b, double *restrict o)
+{
+    o[0] += a[1] * b[2] - a[2] * b[1];
+    o[1] += a[2] * b[0] - a[0] * b[2];
+    o[2] += a[0] * b[1] - a[1] * b[0];
+}
+
+/* y = S x for a symmetric S stored xx yy zz xy xz yz */
+static inline void symv(const double *S, const double *x, double *restrict y)
+{
+    y[0] = S[0] * x[0] + S[3] * x[1] + S[4] * x[2];
+    y[1] = S[3] * x[0] + S[1] * x[1] + S[5] * x[2];
+    y[2] = S[4] * x[0] + S[5] * x[1] + S[2] * x[2];
+}
+
+/* ---- what every kernel needs at q ---- */
+
+/* frames at q, the com (and, with inertia, R I R^T) of every moving body, every joint axis */
+static void link_data(const dh_model *m, const double *q, dh_dyn *w, int inertia)
+{
+    dh_kin *k = w->kin;
+    dh_fk(m, q, k);
+    for (int l = 0; l < m->nlink; l++) {
+        if (!w->body[l]) continue;
+        const dh_frame *fr = &k->frame[l];
+        const double *R = fr->R, *c = m->com + 3 * l;
+        double *o = w->lc + 3 * l;
+        o[0] = R[0] * c[0] + R[1] * c[1] + R[2] * c[2] + fr->p[0];
+        o[1] = R[3] * c[0] + R[4] * c[1] + R[5] * c[2] + fr->p[1];
+        o[2] = R[6] * c[0] + R[7] * c[1] + R[8] * c[2] + fr->p[2];
+        if (!inertia) continue;
+        const double *I = m->inertia + 9 * l;
+        double A[9];    /* R I */
+        for (int r = 0; r < 3; r++)
+            for (int s = 0; s < 3; s++)
+                A[3 * r + s] = R[3 * r] * I[s] + R[3 * r + 1] * I[3 + s] + R[3 * r + 2] * I[6 + s];
+        double *S = w->lI + 6 * l;
+        S[0] = dot3(A, R);
+        S[1] = dot3(A + 3, R + 3);
+        S[2] = dot3(A + 6, R + 6);
+        S[3] = dot3(A, R + 3);
+        S[4] = dot3(A, R + 6);
+        S[5] = dot3(A + 3, R + 6);
+    }
+    /* the axis is z of the frame before the link (standard) or of the link (modified), as in
+     * dh_jac_point */
+    for (int j = 0; j < w->nj; j++) {
+        int l = w->jlink[j];
+        const dh_frame *f = m->convention == DH_MODIFIED ? &k->frame[l]
+                          : l == m->chain_first[m->link_chain[l]] ? &m->base : &k->frame[l - 1];
+        double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+        z[0] = f->R[2]; z[1] = f->R[5]; z[2] = f->R[8];
+        P[0] = f->p[0]; P[1] = f->p[1]; P[2] = f->p[2];
+    }
+}
+
+/* for every joint: mass, first moment and (with inertia) inertia about its point of the links
+ * it moves, and (with inertia) their momentum F at unit joint rate.  needs link_data.
+ * built from the chain end backwards, the sums moved from joint point to joint point
+ * (parallel axes over link-sized distances, so nothing large cancels). */
+static void composites(const dh_model *m, dh_dyn *w, int inertia)
+{
+    for (int c = 0; c < w->nchain; c++) {
+        int j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
+        if (j1 == j2) continue;
+        double M = 0, h[3] = { 0, 0, 0 }, J[6] = { 0, 0, 0, 0, 0, 0 }, X[3];
+        memcpy(X, w->jp + 3 * (j2 - 1), sizeof X);
+        for (int l = m->chain_first[c + 1] - 1; l >= w->jlink[j1]; l--) {
+            if (w->body[l]) {
+                const double *cl = w->lc + 3 * l, ml = m->mass[l];
+                double r0 = cl[0] - X[0], r1 = cl[1] - X[1], r2 = cl[2] - X[2];
+                M += ml;
+                h[0] += ml * r0; h[1] += ml * r1; h[2] += ml * r2;
+                if (inertia) {
+                    const double *I = w->lI + 6 * l;
+                    double rr = r0 * r0 + r1 * r1 + r2 * r2;
+                    J[0] += I[0] + ml * (rr - r0 * r0);
+                    J[1] += I[1] + ml * (rr - r1 * r1);
+                    J[2] += I[2] + ml * (rr - r2 * r2);
+                    J[3] += I[3] - ml * r0 * r1;
+                    J[4] += I[4] - ml * r0 * r2;
+                    J[5] += I[5] - ml * r1 * r2;
+                }
+            }
+            int j = w->jof[l];
+            if (j < 0) continue;
+            /* move the sums from X to this joint's point P: d = X - P */
+            const double *P = w->jp + 3 * j;
+            double d0 = X[0] - P[0], d1 = X[1] - P[1], d2 = X[2] - P[2];
+            if (inertia) {
+                double hd = 2 * (h[0] * d0 + h[1] * d1 + h[2] * d2), dd = d0 * d0 + d1 * d1 + d2 * d2;
+                J[0] += hd - 2 * h[0] * d0 + M * (dd - d0 * d0);
+                J[1] += hd - 2 * h[1] * d1 + M * (dd - d1 * d1);
+                J[2] += hd - 2 * h[2] * d2 + M * (dd - d2 * d2);
+                J[3] += -(h[0] * d1 + d0 * h[1]) - M * d0 * d1;
+                J[4] += -(h[0] * d2 + d0 * h[2]) - M * d0 * d2;
+                J[5] += -(h[1] * d2 + d1 * h[2]) - M * d1 * d2;
+            }
+            h[0] += M * d0; h[1] += M * d1; h[2] += M * d2;
+            memcpy(X, P, sizeof X);
+            w->cm[j] = M;
+            memcpy(w->ch + 3 * j, h, sizeof h);
+            if (!inertia) continue;
+            memcpy(w->cJ + 6 * j, J, sizeof J);
+            const double *z = w->jz + 3 * j;
+            double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
+            if (!w->jpri[j]) {          /* turning about the axis through P */
+                cross3(z, h, Ff);
+                symv(J, z, Fn);
+            } else {                    /* sliding along it */
+                Ff[0] = M * z[0]; Ff[1] = M * z[1]; Ff[2] = M * z[2];
+                cross3(h, z, Fn);
+            }
         }
     }
 }
 
-/* upper triangle of the links start[c] .. end of chain c (NULL: all), frames from kin;
- * rot (NULL: none) leaves out the entries that a perturbation cannot change */
-static void mass_links(const dh_model *m, dh_kin *kin, const int *start, const unsigned char *rot,
-                       dh_dyn *w, double *D)
+/* ---- from link variables to q ---- */
+
+/* U (n x n, upper triangle) += the part of M^T A M that the link-variable entry a_il = a_li
+ * = val (i <= l, joints of one chain) gives */
+static void couple_pair(const dh_model *m, const dh_dyn *w, int i, int l, double val, double *U)
 {
-    int n = w->n;
-    memset(D, 0, sizeof(double) * (size_t)n * n);
-    for (int c = 0; c < w->nchain; c++)
-        for (int l = start ? start[c] : m->chain_first[c]; l < m->chain_first[c + 1]; l++)
-            mass_link(m, w, kin, l, rot ? rot + (size_t)c * n : NULL, D);
+    int n = w->n, li = w->jlink[i], ll = w->jlink[l];
+    for (int t = m->term_first[li]; t < m->term_first[li + 1]; t++)
+        for (int u = i == l ? t : m->term_first[ll]; u < m->term_first[ll + 1]; u++) {
+            int a = m->term_q[t], b = m->term_q[u];
+            double x = m->term_coef[t] * m->term_coef[u] * val;
+            /* an off-diagonal link entry (or two terms of one link) lands twice on a diagonal */
+            if (a == b && (i != l || t != u)) x *= 2;
+            if (a > b) { int s = a; a = b; b = s; }
+            U[a * n + b] += x;
+        }
+}
+
+/* v (n) += M^T x for a link-variable vector x (nj) */
+static void couple_vec(const dh_model *m, const dh_dyn *w, const double *x, double *v)
+{
+    for (int j = 0; j < w->nj; j++) {
+        int l = w->jlink[j];
+        for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
+            v[m->term_q[t]] += m->term_coef[t] * x[j];
+    }
+}
+
+/* link-variable rates x (nj) = M r for coordinate rates r (n) */
+static void link_rates(const dh_model *m, const dh_dyn *w, const double *r, double *x)
+{
+    for (int j = 0; j < w->nj; j++) {
+        int l = w->jlink[j];
+        double s = 0;
+        for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
+            s += m->term_coef[t] * r[m->term_q[t]];
+        x[j] = s;
+    }
 }
 
 static void mirror(int n, double *D)
@@ -317,163 +454,276 @@ static int all_finite(int len, const double *x)
     return 1;
 }
 
-int dh_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *D)
+/* ---- mass matrix ---- */
+
+/* D (n x n, full) from the composites; needs link_data and composites with inertia */
+static void mass_of(const dh_model *m, dh_dyn *w, int rigid, double *D)
 {
     int n = w->n;
-    dh_fk(m, q, w->kin);
-    mass_links(m, w->kin, NULL, NULL, w, D);
+    memset(D, 0, sizeof(double) * (size_t)n * n);
+    for (int c = 0; c < w->nchain; c++)
+        for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
+            /* d_ij = S_i . F_j for i <= j, the moment carried from joint to joint */
+            const double *f = w->Ff + 3 * j;
+            double nP[3] = { w->Fn[3 * j], w->Fn[3 * j + 1], w->Fn[3 * j + 2] };
+            for (int i = j; i >= w->jfirst[c]; i--) {
+                if (i < j) {
+                    const double *P1 = w->jp + 3 * (i + 1), *P0 = w->jp + 3 * i;
+                    double d[3] = { P1[0] - P0[0], P1[1] - P0[1], P1[2] - P0[2] };
+                    cross3_add(d, f, nP);
+                }
+                double v = dot3(w->jz + 3 * i, w->jpri[i] ? f : nP);
+                if (w->simple) D[i * n + j] = v;
+                else couple_pair(m, w, i, j, v, D);
+            }
+        }
     mirror(n, D);
     if (!rigid)
         for (int k = 0; k < n; k++) D[k * n + k] += motor_inertia(m, k);
+}
+
+int dh_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *D)
+{
+    int n = w->n;
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    mass_of(m, w, rigid, D);
     return all_finite(n, q) && all_finite(n * n, D) ? DH_DYN_OK : DH_DYN_NONFINITE;
 }
 
-/* potential of the links start[c] .. end of chain c (NULL: all), frames from kin */
-static double pot_links(const dh_model *m, const dh_kin *kin, const int *start, dh_dyn *w)
+/* potential of all links, frames from kin */
+static double pot_links(const dh_model *m, const dh_kin *kin)
 {
     double V = 0;
     const double *g = m->gravity;
-    for (int c = 0; c < w->nchain; c++)
-        for (int l = start ? start[c] : m->chain_first[c]; l < m->chain_first[c + 1]; l++) {
-            if (m->mass[l] == 0) continue;
-            const dh_frame *fr = &kin->frame[l];
-            const double *R = fr->R, *cm = m->com + 3 * l;
-            double gp = 0;
-            for (int r = 0; r < 3; r++)
-                gp += g[r] * (R[3 * r] * cm[0] + R[3 * r + 1] * cm[1] + R[3 * r + 2] * cm[2] + fr->p[r]);
-            V -= m->mass[l] * gp;
-        }
+    for (int l = 0; l < m->nlink; l++) {
+        if (m->mass[l] == 0) continue;
+        const dh_frame *fr = &kin->frame[l];
+        const double *R = fr->R, *cm = m->com + 3 * l;
+        double gp = 0;
+        for (int r = 0; r < 3; r++)
+            gp += g[r] * (R[3 * r] * cm[0] + R[3 * r + 1] * cm[1] + R[3 * r + 2] * cm[2] + fr->p[r]);
+        V -= m->mass[l] * gp;
+    }
     return V;
 }
 
 double dh_potential(const dh_model *m, const double *q, dh_dyn *w)
 {
     dh_fk(m, q, w->kin);
-    return pot_links(m, w->kin, NULL, w);
+    return pot_links(m, w->kin);
 }
 
-/* step for q_k: see the error analysis at the top */
-static double step_of(const dh_model *m, const dh_dyn *w, const double *q, int k)
+/* ---- numeric derivatives ---- */
+
+/* prismatic step: see the top */
+static double slide_step(const dh_model *m, const dh_dyn *w, int j)
 {
-    if (m->q_revolute[k]) return w->hrev[k];
-    double s = fabs(q[k]);
+    double s = fabs(w->kin->v[w->jlink[j]]);
+    (void)m;
     return 0.125 * (s > 1 ? s : 1);
 }
 
-/* coefficient of q_k in the variable of link l */
-static double coef_of(const dh_model *m, int l, int k)
+/* the 5-point stencil of four samples f(+h), f(-h), f(+2h), f(-2h) */
+static inline double stencil5(const double *s, double h)
 {
-    double c = 0;
-    for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
-        if (m->term_q[t] == k) c += m->term_coef[t];
-    return c;
+    return (8 * (s[0] - s[1]) - (s[2] - s[3])) / (12 * h);
 }
 
-/* the rigid motion (base coordinates) that a change dv of link l's variable applies to
- * every later frame of its chain: a turn by dv about the joint axis (revolute) or a slide
- * by dv along it (prismatic); the axis is the one dh_jac_point uses */
-static void joint_motion(const dh_model *m, const dh_kin *kin, int l, double dv, dh_frame *M)
+/* the rotation by the angle of sample k (+h, -h, +2h, -2h) about the unit axis z:
+ * R = (1 - v) I + s [z]x + v z z^T, v = 1 - cos = 2 sin^2(angle/2) keeps small angles exact */
+static void sample_rot(const dh_dyn *w, int k, const double *z, double *R)
 {
-    const dh_frame *f = m->convention == DH_MODIFIED ? &kin->frame[l]
-                      : l == m->chain_first[m->link_chain[l]] ? &m->base : &kin->frame[l - 1];
-    double z[3] = { f->R[2], f->R[5], f->R[8] };
-    if (m->link_type[l] == DH_PRISMATIC) {
-        dhu_frame_identity(M);
-        for (int r = 0; r < 3; r++) M->p[r] = dv * z[r];
-        return;
-    }
-    /* rodrigues, R = c I + s [z]x + (1 - c) z z^T, 1 - c = 2 sin^2(dv/2) keeps small angles exact */
-    double s = sin(dv), h = sin(0.5 * dv), v = 2 * h * h, c = 1 - v;
-    double *R = M->R;
+    double s = w->sv[k < 2 ? 0 : 2], v = w->sv[k < 2 ? 1 : 3], c = 1 - v;
+    if (k & 1) s = -s;
     R[0] = c + v * z[0] * z[0];        R[1] = v * z[0] * z[1] - s * z[2]; R[2] = v * z[0] * z[2] + s * z[1];
     R[3] = v * z[1] * z[0] + s * z[2]; R[4] = c + v * z[1] * z[1];        R[5] = v * z[1] * z[2] - s * z[0];
     R[6] = v * z[2] * z[0] - s * z[1]; R[7] = v * z[2] * z[1] + s * z[0]; R[8] = c + v * z[2] * z[2];
-    for (int r = 0; r < 3; r++)
-        M->p[r] = f->p[r] - (R[3 * r] * f->p[0] + R[3 * r + 1] * f->p[1] + R[3 * r + 2] * f->p[2]);
 }
 
-/* frames of the links that move with q_k, at q + delta e_k, into w->kp (see the top) */
-static void perturb(const dh_model *m, dh_dyn *w, int k, double delta)
+/* dx = the stencil of x turned about z: x(angle) = x + s (z x x) + v z x (z x x) */
+static void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *dx)
 {
-    const dh_frame *F = w->kin->frame;
-    dh_frame *P = w->kp->frame;
-    for (int c = 0; c < w->nchain; c++) {
-        dh_frame M, Ml;
-        dhu_frame_identity(&M);
-        for (int l = w->aff[k * w->nchain + c]; l < m->chain_first[c + 1]; l++) {
-            double cf = coef_of(m, l, k);
-            if (cf != 0) {
-                joint_motion(m, w->kin, l, cf * delta, &Ml);
-                dhu_frame_mul(&M, &Ml, &M);
-            }
-            dhu_frame_mul(&M, &F[l], &P[l]);
+    double a[3], b[3];
+    cross3(z, x, a);
+    cross3(z, a, b);
+    for (int r = 0; r < 3; r++) {
+        double smp[4];
+        for (int k = 0; k < 4; k++) {
+            double s = w->sv[k < 2 ? 0 : 2], v = w->sv[k < 2 ? 1 : 3];
+            smp[k] = x[r] + (k & 1 ? -s : s) * a[r] + v * b[r];
         }
+        dx[r] = stencil5(smp, w->h);
     }
 }
 
-/* back to the frames at q for the links that moved with q_k */
-static void unperturb(const dh_model *m, dh_dyn *w, int k)
+/* dD/dv_j of one chain's link-variable D for joint j (not the chain's first), added through the
+ * coupling into dD (n x n x n, upper triangles).  needs link_data and composites. */
+static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
 {
-    for (int c = 0; c < w->nchain; c++)
-        for (int l = w->aff[k * w->nchain + c]; l < m->chain_first[c + 1]; l++)
-            w->kp->frame[l] = w->kin->frame[l];
-}
-
-/* frames at q into kin, and a copy into kp for the perturbations */
-static void frames_at(const dh_model *m, const double *q, dh_dyn *w)
-{
-    dh_fk(m, q, w->kin);
-    memcpy(w->kp->frame, w->kin->frame, sizeof(dh_frame) * (size_t)w->nlink);
-}
-
-/* dF/dq_k of the part of F that moves with q_k: F = D (upper triangle, n*n values) or, when
- * pot, the potential (1 value). needs frames_at(q); writes out, uses s1, s2, kp. */
-static void stencil(const dh_model *m, const double *q, int k, int pot, dh_dyn *w, double *out)
-{
-    int n = w->n, nf = pot ? 1 : n * n;
-    const int *start = w->aff + k * w->nchain;
-    const unsigned char *rot = w->rot + (size_t)k * w->nchain * n;
-    double h = step_of(m, w, q, k), *s1 = w->s1, *s2 = w->s2;
-    int npt = m->q_revolute[k] ? 2 : 1;
-    for (int j = 1; j <= npt; j++) {
-        perturb(m, w, k, j * h);
-        if (pot) s1[0] = pot_links(m, w->kp, start, w);
-        else mass_links(m, w->kp, start, rot, w, s1);
-        perturb(m, w, k, -j * h);
-        if (pot) s2[0] = pot_links(m, w->kp, start, w);
-        else mass_links(m, w->kp, start, rot, w, s2);
-        if (npt == 1) {
-            for (int r = 0; r < nf; r++) out[r] = (s1[r] - s2[r]) / (2 * h);
-        } else if (j == 1) {
-            for (int r = 0; r < nf; r++) out[r] = 8 * (s1[r] - s2[r]);
+    int n = w->n, j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
+    const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+    int pri = w->jpri[j];
+    double hs = pri ? slide_step(m, w, j) : w->h;
+    /* twists of the earlier joints at P: (axis, velocity of the point P) */
+    for (int i = j1; i < j; i++) {
+        double *S = w->S + 6 * i;
+        const double *zi = w->jz + 3 * i, *Pi = w->jp + 3 * i;
+        if (w->jpri[i]) {
+            S[0] = S[1] = S[2] = 0;
+            memcpy(S + 3, zi, 3 * sizeof(double));
         } else {
-            for (int r = 0; r < nf; r++) out[r] = (out[r] - (s1[r] - s2[r])) / (12 * h);
+            double r[3] = { P[0] - Pi[0], P[1] - Pi[1], P[2] - Pi[2] };
+            memcpy(S, zi, 3 * sizeof(double));
+            cross3(zi, r, S + 3);
         }
     }
-    unperturb(m, w, k);
+    /* joints l >= j: their momentum F_l (about P) moves with the links; the sample is F_l
+     * turned (slid) */
+    for (int l = j; l < j2; l++) {
+        const double *Pl = w->jp + 3 * l, *Ff = w->Ff + 3 * l;
+        double r[3] = { Pl[0] - P[0], Pl[1] - P[1], Pl[2] - P[2] }, nP[3];
+        memcpy(nP, w->Fn + 3 * l, sizeof nP);
+        cross3_add(r, Ff, nP);
+        double *dF = w->dF + 6 * l;
+        if (!pri) {
+            stencil_turn(w, z, nP, dF);
+            stencil_turn(w, z, Ff, dF + 3);
+        } else {
+            /* slid by t = +-hs z: the moment about P gains t x f, linear in t */
+            double zf[3];
+            cross3(z, Ff, zf);
+            for (int r2 = 0; r2 < 3; r2++) {
+                double sp = nP[r2] + hs * zf[r2], sm = nP[r2] - hs * zf[r2];
+                dF[r2] = (sp - sm) / (2 * hs);
+                dF[3 + r2] = 0;
+            }
+        }
+    }
+    /* joints l < j: the inertia of the links that j moves changes; its samples (same mass) */
+    double dh[3], dJ[6];
+    {
+        const double *h = w->ch + 3 * j, *J = w->cJ + 6 * j;
+        if (!pri) {
+            double sh[3][4], sJ[6][4];
+            for (int k = 0; k < 4; k++) {
+                double R[9], RJ[9];
+                sample_rot(w, k, z, R);
+                for (int r = 0; r < 3; r++) {
+                    sh[r][k] = R[3 * r] * h[0] + R[3 * r + 1] * h[1] + R[3 * r + 2] * h[2];
+                    double Jx[3] = { R[3 * r], R[3 * r + 1], R[3 * r + 2] };
+                    symv(J, Jx, RJ + 3 * r);   /* row r of R J (J symmetric) */
+                }
+                sJ[0][k] = dot3(RJ, R);
+                sJ[1][k] = dot3(RJ + 3, R + 3);
+                sJ[2][k] = dot3(RJ + 6, R + 6);
+                sJ[3][k] = dot3(RJ, R + 3);
+                sJ[4][k] = dot3(RJ, R + 6);
+                sJ[5][k] = dot3(RJ + 3, R + 6);
+            }
+            for (int r = 0; r < 3; r++) dh[r] = stencil5(sh[r], w->h);
+            for (int r = 0; r < 6; r++) dJ[r] = stencil5(sJ[r], w->h);
+        } else {
+            /* slid by t: h + M t, J + 2 (h.t) 1 - (h t^T + t h^T) + M (|t|^2 1 - t t^T) */
+            double M = w->cm[j];
+            for (int r = 0; r < 3; r++) {
+                double sp = h[r] + M * hs * z[r], sm = h[r] - M * hs * z[r];
+                dh[r] = (sp - sm) / (2 * hs);
+            }
+            static const int ia[6] = { 0, 1, 2, 0, 0, 1 }, ib[6] = { 0, 1, 2, 1, 2, 2 };
+            for (int e = 0; e < 6; e++) {
+                double smp[2];
+                for (int k = 0; k < 2; k++) {
+                    double t[3] = { (k ? -hs : hs) * z[0], (k ? -hs : hs) * z[1], (k ? -hs : hs) * z[2] };
+                    double ht = 2 * dot3(h, t), tt = dot3(t, t);
+                    int a = ia[e], b = ib[e];
+                    smp[k] = J[e] + (a == b ? ht + M * tt : 0) - (h[a] * t[b] + t[a] * h[b]) - M * t[a] * t[b];
+                }
+                dJ[e] = (smp[0] - smp[1]) / (2 * hs);
+            }
+        }
+    }
+    for (int l = j1; l < j; l++) {
+        const double *zl = w->jz + 3 * l, *ul = w->S + 6 * l + 3;
+        double *dF = w->dF + 6 * l;
+        if (!w->jpri[l]) {     /* twist (z_l, u_l) on the moved inertia: (J z + h x u, z x h) */
+            symv(dJ, zl, dF);
+            cross3_add(dh, ul, dF);
+            cross3(zl, dh, dF + 3);
+        } else {                /* twist (0, z_l): (h x z, M z), M does not change */
+            cross3(dh, zl, dF);
+            dF[3] = dF[4] = dF[5] = 0;
+        }
+    }
+    /* entries d_il, i < j, i <= l: the twist of i at P on the change of F_l */
+    for (int t = m->term_first[w->jlink[j]]; t < m->term_first[w->jlink[j] + 1]; t++) {
+        double cf = m->term_coef[t];
+        double *U = dD + (size_t)m->term_q[t] * n * n;
+        for (int i = j1; i < j; i++) {
+            const double *S = w->S + 6 * i;
+            for (int l = i; l < j2; l++) {
+                const double *dF = w->dF + 6 * l;
+                double v = dot3(S, dF) + dot3(S + 3, dF + 3);
+                if (w->simple) U[i * n + l] = v;
+                else couple_pair(m, w, i, l, cf * v, U);
+            }
+        }
+    }
+}
+
+/* dD (n x n x n) at the frames of link_data + composites */
+static void dmass_of(const dh_model *m, dh_dyn *w, double *dD)
+{
+    int n = w->n;
+    size_t nn = (size_t)n * n;
+    memset(dD, 0, sizeof(double) * nn * n);
+    for (int c = 0; c < w->nchain; c++)
+        /* the first joint of a chain turns all of it rigidly: its derivative is exactly 0 */
+        for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, dD);
+    for (int k = 0; k < n; k++) mirror(n, dD + k * nn);
 }
 
 void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *dD)
 {
     (void)rigid;    /* motor inertia is constant */
-    int n = w->n;
-    size_t nn = (size_t)n * n;
-    frames_at(m, q, w);
-    for (int k = 0; k < n; k++) {
-        double *sl = dD + k * nn;
-        if (w->dzero[k]) {
-            memset(sl, 0, sizeof(double) * nn);
-            continue;
-        }
-        stencil(m, q, k, 0, w, sl);
-        mirror(n, sl);
-    }
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    dmass_of(m, w, dD);
 }
 
 void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
 {
-    frames_at(m, q, w);
-    for (int k = 0; k < w->n; k++) stencil(m, q, k, 1, w, g + k);
+    const double *gv = m->gravity;
+    link_data(m, q, w, 0);
+    composites(m, w, 0);
+    /* V moved with v_j: -g . (h_j turned about joint j's axis), the rest of V is constant */
+    for (int j = 0; j < w->nj; j++) {
+        const double *z = w->jz + 3 * j, *h = w->ch + 3 * j;
+        if (!w->jpri[j]) {
+            double a[3], b[3], smp[4];
+            cross3(z, h, a);
+            cross3(z, a, b);
+            for (int k = 0; k < 4; k++) {
+                double s = w->sv[k < 2 ? 0 : 2], v = w->sv[k < 2 ? 1 : 3];
+                if (k & 1) s = -s;
+                double x0 = h[0] + s * a[0] + v * b[0], x1 = h[1] + s * a[1] + v * b[1];
+                double x2 = h[2] + s * a[2] + v * b[2];
+                smp[k] = -(gv[0] * x0 + gv[1] * x1 + gv[2] * x2);
+            }
+            w->tv[j] = stencil5(smp, w->h);
+        } else {
+            /* slid by +-hs z: -g . (h + M t), linear */
+            double hs = slide_step(m, w, j), M = w->cm[j], smp[2];
+            for (int k = 0; k < 2; k++) {
+                double t = k ? -hs : hs;
+                smp[k] = -(gv[0] * (h[0] + M * t * z[0]) + gv[1] * (h[1] + M * t * z[1]) +
+                           gv[2] * (h[2] + M * t * z[2]));
+            }
+            w->tv[j] = (smp[0] - smp[1]) / (2 * hs);
+        }
+    }
+    memset(g, 0, sizeof(double) * w->n);
+    couple_vec(m, w, w->tv, g);
 }
 
 void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
@@ -496,12 +746,9 @@ void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
     }
 }
 
-void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
+static void christoffel_of(int n, const double *dD, double *c)
 {
-    int n = w->n;
     size_t nn = (size_t)n * n;
-    const double *dD = w->dD;
-    dhd_mass(m, q, 1, w, w->dD);
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
             for (int k = 0; k < n; k++)
@@ -509,13 +756,16 @@ void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
                     0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
 }
 
-void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
 {
-    int n = w->n;
-    size_t nn = (size_t)n * n;
-    const double *dD = w->dD;
     dhd_mass(m, q, 1, w, w->dD);
-    /* C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) */
+    christoffel_of(w->n, w->dD, c);
+}
+
+/* C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) */
+static void coriolis_of(int n, const double *dD, const double *qd, double *C)
+{
+    size_t nn = (size_t)n * n;
     for (int k = 0; k < n; k++)
         for (int j = 0; j < n; j++) {
             double s = 0;
@@ -523,6 +773,12 @@ void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w
                 s += qd[i] * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
             C[k * n + j] = 0.5 * s;
         }
+}
+
+void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+{
+    dhd_mass(m, q, 1, w, w->dD);
+    coriolis_of(w->n, w->dD, qd, C);
 }
 
 void dh_friction(const dh_model *m, const double *qd, double *f)
@@ -537,8 +793,92 @@ void dh_friction(const dh_model *m, const double *qd, double *f)
     }
 }
 
-/* b = C qd + phi (+ f unless rigid); D into w->D */
-static void bias(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w)
+/* ---- recursive newton-euler ---- */
+
+/* tau (n) of the rigid bodies at (q, qd, qdd) (qdd NULL: zero), gravity included, no motor
+ * inertia, no friction.  needs link_data with inertia.  per chain, base axes: velocities and
+ * accelerations outwards (the base accelerates by -g), forces and moments inwards. */
+static void rnea_of(const dh_model *m, dh_dyn *w, const double *qd, const double *qdd, double *tau)
+{
+    const double *gv = m->gravity;
+    link_rates(m, w, qd, w->vd);
+    if (qdd) link_rates(m, w, qdd, w->vdd);
+    else memset(w->vdd, 0, sizeof(double) * w->nj);
+    for (int c = 0; c < w->nchain; c++) {
+        int j1 = w->jfirst[c], j2 = w->jfirst[c + 1], end = m->chain_first[c + 1];
+        if (j1 == j2) continue;
+        /* a: acceleration of the point X of the current body */
+        double om[3] = { 0, 0, 0 }, al[3] = { 0, 0, 0 }, a[3] = { -gv[0], -gv[1], -gv[2] };
+        double X[3] = { 0, 0, 0 };
+        for (int l = w->jlink[j1]; l < end; l++) {
+            int j = w->jof[l];
+            if (j >= 0) {
+                const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+                double r[3] = { P[0] - X[0], P[1] - X[1], P[2] - X[2] }, wr[3];
+                cross3_add(al, r, a);
+                cross3(om, r, wr);
+                cross3_add(om, wr, a);
+                memcpy(X, P, sizeof X);
+                double v = w->vd[j], acc = w->vdd[j], wz[3];
+                cross3(om, z, wz);
+                if (!w->jpri[j]) {
+                    for (int e = 0; e < 3; e++) {
+                        al[e] += z[e] * acc + wz[e] * v;
+                        om[e] += z[e] * v;
+                    }
+                } else {
+                    for (int e = 0; e < 3; e++) a[e] += z[e] * acc + 2 * v * wz[e];
+                }
+            }
+            if (!w->body[l]) continue;
+            const double *cl = w->lc + 3 * l, *I = w->lI + 6 * l, ml = m->mass[l];
+            double r[3] = { cl[0] - X[0], cl[1] - X[1], cl[2] - X[2] }, ac[3], wr[3], Iw[3];
+            memcpy(ac, a, sizeof ac);
+            cross3_add(al, r, ac);
+            cross3(om, r, wr);
+            cross3_add(om, wr, ac);
+            double *fl = w->lf + 3 * l, *nl = w->ln + 3 * l;
+            fl[0] = ml * ac[0]; fl[1] = ml * ac[1]; fl[2] = ml * ac[2];
+            symv(I, al, nl);
+            symv(I, om, Iw);
+            cross3_add(om, Iw, nl);
+        }
+        /* inwards: F and N (about Y) of the links beyond */
+        double F[3] = { 0, 0, 0 }, N[3] = { 0, 0, 0 }, Y[3];
+        memcpy(Y, w->jp + 3 * (j2 - 1), sizeof Y);
+        for (int l = end - 1; l >= w->jlink[j1]; l--) {
+            if (w->body[l]) {
+                const double *cl = w->lc + 3 * l, *fl = w->lf + 3 * l, *nl = w->ln + 3 * l;
+                double r[3] = { cl[0] - Y[0], cl[1] - Y[1], cl[2] - Y[2] };
+                for (int e = 0; e < 3; e++) { F[e] += fl[e]; N[e] += nl[e]; }
+                cross3_add(r, fl, N);
+            }
+            int j = w->jof[l];
+            if (j < 0) continue;
+            const double *P = w->jp + 3 * j;
+            double d[3] = { Y[0] - P[0], Y[1] - P[1], Y[2] - P[2] };
+            cross3_add(d, F, N);
+            memcpy(Y, P, sizeof Y);
+            w->tv[j] = dot3(w->jz + 3 * j, w->jpri[j] ? F : N);
+        }
+    }
+    memset(tau, 0, sizeof(double) * w->n);
+    couple_vec(m, w, w->tv, tau);
+}
+
+void dh_inverse_rnea(const dh_model *m, const double *q, const double *qd, const double *qdd,
+                     int rigid, dh_dyn *w, double *tau)
+{
+    int n = w->n;
+    link_data(m, q, w, 1);
+    rnea_of(m, w, qd, qdd, tau);
+    if (rigid) return;
+    dh_friction(m, qd, w->f);
+    for (int k = 0; k < n; k++) tau[k] += motor_inertia(m, k) * qdd[k] + w->f[k];
+}
+
+/* b = C qd + phi (+ f unless rigid) by the numeric path */
+static void bias_lagrange(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w)
 {
     int n = w->n;
     dh_coriolis(m, q, qd, w, w->C);
@@ -552,11 +892,11 @@ static void bias(const dh_model *m, const double *q, const double *qd, int rigid
     }
 }
 
-void dh_inverse(const dh_model *m, const double *q, const double *qd, const double *qdd,
-                int rigid, dh_dyn *w, double *tau)
+void dh_inverse_lagrange(const dh_model *m, const double *q, const double *qd, const double *qdd,
+                         int rigid, dh_dyn *w, double *tau)
 {
     int n = w->n;
-    bias(m, q, qd, rigid, w);
+    bias_lagrange(m, q, qd, rigid, w);
     dh_mass(m, q, rigid, w, w->D);
     for (int k = 0; k < n; k++) {
         double s = w->b[k];
@@ -565,14 +905,28 @@ void dh_inverse(const dh_model *m, const double *q, const double *qd, const doub
     }
 }
 
+void dh_inverse(const dh_model *m, const double *q, const double *qd, const double *qdd,
+                int rigid, dh_dyn *w, double *tau)
+{
+    dh_inverse_rnea(m, q, qd, qdd, rigid, w, tau);
+}
+
 int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
                int rigid, dh_dyn *w, double *qdd)
 {
     int n = w->n;
-    bias(m, q, qd, rigid, w);
-    int st = dh_mass(m, q, rigid, w, w->D);
+    /* one pass over the frames: D from the composites, C qd + phi = newton-euler at qdd = 0 */
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    mass_of(m, w, rigid, w->D);
+    rnea_of(m, w, qd, NULL, w->b);
+    if (!rigid) {
+        dh_friction(m, qd, w->f);
+        for (int k = 0; k < n; k++) w->b[k] += w->f[k];
+    }
     for (int k = 0; k < n; k++) w->b[k] = (tau ? tau[k] : 0) - w->b[k];
-    if (st || !all_finite(n, qd) || !all_finite(n, w->b)) return DH_DYN_NONFINITE;
+    if (!all_finite(n, q) || !all_finite(n * n, w->D) || !all_finite(n, qd) || !all_finite(n, w->b))
+        return DH_DYN_NONFINITE;
     if (dhe_spd_solve(n, w->D, w->b, qdd)) return DH_DYN_SINGULAR;
     return all_finite(n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
 }
@@ -589,7 +943,7 @@ double dh_energy(const dh_model *m, const double *q, const double *qd, int rigid
         T += qd[i] * s;
     }
     T *= 0.5;
-    double V = dh_potential(m, q, w);
+    double V = pot_links(m, w->kin);    /* the frames of dh_mass */
     if (kinetic) *kinetic = T;
     if (potential) *potential = V;
     return T + V;

@@ -21,10 +21,15 @@
  * numeric derivatives (dhd_*, dh_gravity, dh_christoffel, dh_coriolis): central differences
  * with one Richardson step, i.e. the 5-point stencil
  *   f'(x) ~ [8 (f(x+h) - f(x-h)) - (f(x+2h) - f(x-2h))] / (12 h),  error -h^4 f^(5)(xi) / 30
- * revolute q_k: h = 2^-10 / c_k (c_k >= |coefficient| of q_k in any link, a power of 2);
- * prismatic q_k: D is quadratic and V linear in it, so the plain central difference is exact
- * and h = 2^-3 max(1, |q_k|) only bounds rounding. the error analysis is in dyn.c and in
+ * taken in the variable v_l of each moving link (h = 2^-10 rad when revolute; when prismatic
+ * D is quadratic and V linear in it, so the plain central difference is exact and
+ * h = 2^-3 max(1, |v_l|) only bounds rounding), then carried to q by the chain rule through
+ * the coupling (d/dq_k = sum_l coef_lk d/dv_l, exact).  the error analysis is in dyn.c and in
  * the man page; measured errors are below 1e-11 relative to max |D|.
+ *
+ * tau has two paths that are tested to agree: dh_inverse_lagrange (D qdd + C qd + phi with
+ * the numeric C and phi above) and dh_inverse_rnea (recursive newton-euler per chain,
+ * tau_q = M^T tau_links through the coupling, exact); dh_inverse is the second.
  */
 #ifndef DH_DYN_H
 #define DH_DYN_H
@@ -80,11 +85,21 @@ void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w
 /* joint friction f(qd) (n), zero for a model without drive data */
 void dh_friction(const dh_model *m, const double *qd, double *f);
 
-/* inverse dynamics tau (n) = D qdd + C qd + phi (+ f(qd) unless rigid) */
+/* inverse dynamics tau (n) = D qdd + C qd + phi (+ f(qd) unless rigid), by dh_inverse_rnea */
 void dh_inverse(const dh_model *m, const double *q, const double *qd, const double *qdd,
                 int rigid, dh_dyn *w, double *tau);
 
-/* forward dynamics: solves D qdd = tau - C qd - phi (- f(qd) unless rigid) by LDLT.
+/* the same tau by recursive newton-euler on each chain in base axes, exact (no derivatives);
+ * motor inertia G^2 Jm qdd and friction added per coordinate unless rigid */
+void dh_inverse_rnea(const dh_model *m, const double *q, const double *qd, const double *qdd,
+                     int rigid, dh_dyn *w, double *tau);
+
+/* the same tau from the Lagrangian terms: D qdd + C qd + phi with dh_coriolis and dh_gravity */
+void dh_inverse_lagrange(const dh_model *m, const double *q, const double *qd, const double *qdd,
+                         int rigid, dh_dyn *w, double *tau);
+
+/* forward dynamics: solves D qdd = tau - C qd - phi (- f(qd) unless rigid) by LDLT, with
+ * C qd + phi from newton-euler at qdd = 0 (exact) and D from dh_mass's sums.
  * tau may be NULL (zero). DH_DYN_SINGULAR when D is not positive definite,
  * DH_DYN_NONFINITE when the result is not finite; qdd is then unspecified. */
 int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,

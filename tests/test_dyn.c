@@ -347,6 +347,35 @@ static void roundtrip_at(const dh_model *m, dh_dyn *w, const char *name)
 }
 static void t_inverse_forward(void **st) { (void)st; each_robot(30, 10, roundtrip_at); }
 
+/* the two tau paths: newton-euler (exact, through the coupling) and D qdd + C qd + phi from
+ * the numeric derivatives, with and without drives; 1e-9 relative to the largest entry */
+static double worst_tau;
+static void rnea_lagrange_at(const dh_model *m, dh_dyn *w, const char *name)
+{
+    int n = m->nq;
+    double q[NMAX], qd[NMAX], qdd[NMAX], tr[NMAX], tl[NMAX], ti[NMAX];
+    rand_q(m, q);
+    rand_v(n, 2, qd);
+    rand_v(n, 3, qdd);
+    for (int rigid = 0; rigid < 2; rigid++) {
+        dh_inverse_rnea(m, q, qd, qdd, rigid, w, tr);
+        dh_inverse_lagrange(m, q, qd, qdd, rigid, w, tl);
+        dh_inverse(m, q, qd, qdd, rigid, w, ti);
+        double s = maxabs(n, tl);
+        for (int k = 0; k < n; k++) {
+            assert_near(tr[k], tl[k], 1e-9 * s, lab("%s tau rnea vs lagrange [%d] rigid %d", name, k, rigid));
+            assert_true(ti[k] == tr[k]);
+            worst_tau = fmax(worst_tau, fabs(tr[k] - tl[k]) / s);
+        }
+    }
+}
+static void t_rnea_lagrange(void **st)
+{
+    (void)st;
+    each_robot(50, 25, rnea_lagrange_at);
+    print_message("# tau newton-euler vs lagrangian, worst |difference| / max|tau|: %.3g\n", worst_tau);
+}
+
 /* phi by differentiating V equals J_vc^T (-m g) */
 static void gravity_at(const dh_model *m, dh_dyn *w, const char *name)
 {
@@ -511,6 +540,7 @@ int main(void)
         cmocka_unit_test(t_spd),
         cmocka_unit_test(t_dD_and_skew),
         cmocka_unit_test(t_inverse_forward),
+        cmocka_unit_test(t_rnea_lagrange),
         cmocka_unit_test(t_gravity_exact),
         cmocka_unit_test(t_puma_golden),
         cmocka_unit_test(t_friction),
