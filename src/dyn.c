@@ -54,6 +54,7 @@ struct dh_dyn {
     int *jlink;             /* (nj) link of joint j */
     int *jfirst;            /* (nchain + 1) joints of chain c: jfirst[c] .. jfirst[c+1]-1 */
     int *jof;               /* (nlink) joint of link l, -1 when it has no variable */
+    int *jaxis;             /* (nj) frame that carries joint j's axis, -1 for the base */
     unsigned char *jpri;    /* (nj) prismatic */
     unsigned char *body;    /* (nlink) carries mass or inertia and moves with some joint */
     /* per link at q, base axes */
@@ -62,10 +63,11 @@ struct dh_dyn {
     double *lf, *ln;        /* (nlink x 3) newton-euler: force, moment about the com */
     /* per joint at q */
     double *jz, *jp;        /* (nj x 3) axis, its point (origin of the frame that carries it) */
+    double *tw;             /* (nj x 6) unit twist: angular, velocity of the chain's point O */
     double *cm;             /* (nj) mass the joint moves */
-    double *ch;             /* (nj x 3) its first moment about jp */
-    double *cJ;             /* (nj x 6) its inertia about jp */
-    double *Fn, *Ff;        /* (nj x 3) its momentum at unit joint rate: moment about jp, force */
+    double *ch;             /* (nj x 3) its first moment about O */
+    double *cJ;             /* (nj x 6) its inertia about O */
+    double *Fn, *Ff;        /* (nj x 3) its momentum at unit joint rate: moment about O, force */
     double *vd, *vdd, *tv;  /* (nj) link-variable rates; torques / forces per joint */
     double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
     double *dF;             /* (nj x 6) stencil of the moved momenta */
@@ -196,10 +198,10 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->nchain = nc;
     w->nj = nj;
     w->kin = dh_kin_alloc(m);
-    w->jlink = calloc((size_t)nj + nc + 1 + L + 1, sizeof(int));
+    w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 37 * (size_t)nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 43 * (size_t)nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     if (!w->kin || !w->jlink || !w->jpri || !w->lc) {
         dh_dyn_free(w);
@@ -207,6 +209,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     }
     w->jfirst = w->jlink + nj;
     w->jof = w->jfirst + nc + 1;
+    w->jaxis = w->jof + L;
     w->body = w->jpri + nj;
     double *p = w->lc + 3 * (size_t)L;
     w->lI = p; p += 6 * (size_t)L;
@@ -214,6 +217,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->ln = p; p += 3 * (size_t)L;
     w->jz = p; p += 3 * (size_t)nj;
     w->jp = p; p += 3 * (size_t)nj;
+    w->tw = p; p += 6 * (size_t)nj;
     w->cm = p; p += nj;
     w->ch = p; p += 3 * (size_t)nj;
     w->cJ = p; p += 6 * (size_t)nj;
@@ -247,6 +251,9 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
                 w->jof[l] = j;
                 w->jlink[j] = l;
                 w->jpri[j] = m->link_type[l] == DH_PRISMATIC;
+                /* the frame before the link (standard) or the link's own (modified), as in
+                 * dh_jac_point */
+                w->jaxis[j] = m->convention == DH_MODIFIED ? l : l == m->chain_first[c] ? -1 : l - 1;
                 j++;
                 moved = 1;
             }
@@ -299,6 +306,24 @@ static inline void symv(const double *S, const double *x, double *restrict y)
     y[2] = S[4] * x[0] + S[5] * x[1] + S[2] * x[2];
 }
 
+/* S = R I R^T for a symmetric I (3 x 3 row-major), S stored xx yy zz xy xz yz */
+static inline void rot_inertia(const double *R, const double *I, double *restrict S)
+{
+    const double a = I[0], b = I[4], c = I[8], d = I[1], e = I[2], f = I[5];
+    const double r0 = R[0], r1 = R[1], r2 = R[2], r3 = R[3], r4 = R[4], r5 = R[5];
+    const double r6 = R[6], r7 = R[7], r8 = R[8];
+    /* rows of R I */
+    const double A0 = r0 * a + r1 * d + r2 * e, A1 = r0 * d + r1 * b + r2 * f, A2 = r0 * e + r1 * f + r2 * c;
+    const double A3 = r3 * a + r4 * d + r5 * e, A4 = r3 * d + r4 * b + r5 * f, A5 = r3 * e + r4 * f + r5 * c;
+    const double A6 = r6 * a + r7 * d + r8 * e, A7 = r6 * d + r7 * b + r8 * f, A8 = r6 * e + r7 * f + r8 * c;
+    S[0] = A0 * r0 + A1 * r1 + A2 * r2;
+    S[1] = A3 * r3 + A4 * r4 + A5 * r5;
+    S[2] = A6 * r6 + A7 * r7 + A8 * r8;
+    S[3] = A0 * r3 + A1 * r4 + A2 * r5;
+    S[4] = A0 * r6 + A1 * r7 + A2 * r8;
+    S[5] = A3 * r6 + A4 * r7 + A5 * r8;
+}
+
 /* ---- what every kernel needs at q ---- */
 
 /* frames at q, the com (and, with inertia, R I R^T) of every moving body, every joint axis */
@@ -314,89 +339,75 @@ static void link_data(const dh_model *m, const double *q, dh_dyn *w, int inertia
         o[0] = R[0] * c[0] + R[1] * c[1] + R[2] * c[2] + fr->p[0];
         o[1] = R[3] * c[0] + R[4] * c[1] + R[5] * c[2] + fr->p[1];
         o[2] = R[6] * c[0] + R[7] * c[1] + R[8] * c[2] + fr->p[2];
-        if (!inertia) continue;
-        const double *I = m->inertia + 9 * l;
-        double A[9];    /* R I */
-        for (int r = 0; r < 3; r++)
-            for (int s = 0; s < 3; s++)
-                A[3 * r + s] = R[3 * r] * I[s] + R[3 * r + 1] * I[3 + s] + R[3 * r + 2] * I[6 + s];
-        double *S = w->lI + 6 * l;
-        S[0] = dot3(A, R);
-        S[1] = dot3(A + 3, R + 3);
-        S[2] = dot3(A + 6, R + 6);
-        S[3] = dot3(A, R + 3);
-        S[4] = dot3(A, R + 6);
-        S[5] = dot3(A + 3, R + 6);
+        if (inertia) rot_inertia(R, m->inertia + 9 * l, w->lI + 6 * l);
     }
-    /* the axis is z of the frame before the link (standard) or of the link (modified), as in
-     * dh_jac_point */
-    for (int j = 0; j < w->nj; j++) {
-        int l = w->jlink[j];
-        const dh_frame *f = m->convention == DH_MODIFIED ? &k->frame[l]
-                          : l == m->chain_first[m->link_chain[l]] ? &m->base : &k->frame[l - 1];
-        double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
-        z[0] = f->R[2]; z[1] = f->R[5]; z[2] = f->R[8];
-        P[0] = f->p[0]; P[1] = f->p[1]; P[2] = f->p[2];
-    }
+    for (int c = 0; c < w->nchain; c++)
+        for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
+            const dh_frame *f = w->jaxis[j] < 0 ? &m->base : &k->frame[w->jaxis[j]];
+            double *z = w->jz + 3 * j, *P = w->jp + 3 * j, *t = w->tw + 6 * j;
+            z[0] = f->R[2]; z[1] = f->R[5]; z[2] = f->R[8];
+            P[0] = f->p[0]; P[1] = f->p[1]; P[2] = f->p[2];
+            if (w->jpri[j]) {
+                t[0] = t[1] = t[2] = 0;
+                memcpy(t + 3, z, 3 * sizeof(double));
+            } else {
+                /* O is the chain's first joint point: nothing moves it, and every distance
+                 * from it is within the arm's reach */
+                const double *O = w->jp + 3 * w->jfirst[c];
+                double r[3] = { P[0] - O[0], P[1] - O[1], P[2] - O[2] };
+                memcpy(t, z, 3 * sizeof(double));
+                cross3(r, z, t + 3);
+            }
+        }
 }
 
-/* for every joint: mass, first moment and (with inertia) inertia about its point of the links
- * it moves, and (with inertia) their momentum F at unit joint rate.  needs link_data.
- * built from the chain end backwards, the sums moved from joint point to joint point
- * (parallel axes over link-sized distances, so nothing large cancels). */
+/* for every joint: mass, first moment and (with inertia) inertia about the chain's point O of
+ * the links it moves, and (with inertia) their momentum F (moment about O, force) at unit
+ * joint rate.  needs link_data.  built from the chain end backwards. */
 static void composites(const dh_model *m, dh_dyn *w, int inertia)
 {
     for (int c = 0; c < w->nchain; c++) {
         int j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
         if (j1 == j2) continue;
-        double M = 0, h[3] = { 0, 0, 0 }, J[6] = { 0, 0, 0, 0, 0, 0 }, X[3];
-        memcpy(X, w->jp + 3 * (j2 - 1), sizeof X);
+        const double *O = w->jp + 3 * j1;
+        const double O0 = O[0], O1 = O[1], O2 = O[2];
+        double M = 0, h0 = 0, h1 = 0, h2 = 0, J0 = 0, J1 = 0, J2 = 0, J3 = 0, J4 = 0, J5 = 0;
         for (int l = m->chain_first[c + 1] - 1; l >= w->jlink[j1]; l--) {
             if (w->body[l]) {
                 const double *cl = w->lc + 3 * l, ml = m->mass[l];
-                double r0 = cl[0] - X[0], r1 = cl[1] - X[1], r2 = cl[2] - X[2];
+                double r0 = cl[0] - O0, r1 = cl[1] - O1, r2 = cl[2] - O2;
                 M += ml;
-                h[0] += ml * r0; h[1] += ml * r1; h[2] += ml * r2;
+                h0 += ml * r0; h1 += ml * r1; h2 += ml * r2;
                 if (inertia) {
                     const double *I = w->lI + 6 * l;
                     double rr = r0 * r0 + r1 * r1 + r2 * r2;
-                    J[0] += I[0] + ml * (rr - r0 * r0);
-                    J[1] += I[1] + ml * (rr - r1 * r1);
-                    J[2] += I[2] + ml * (rr - r2 * r2);
-                    J[3] += I[3] - ml * r0 * r1;
-                    J[4] += I[4] - ml * r0 * r2;
-                    J[5] += I[5] - ml * r1 * r2;
+                    J0 += I[0] + ml * (rr - r0 * r0);
+                    J1 += I[1] + ml * (rr - r1 * r1);
+                    J2 += I[2] + ml * (rr - r2 * r2);
+                    J3 += I[3] - ml * r0 * r1;
+                    J4 += I[4] - ml * r0 * r2;
+                    J5 += I[5] - ml * r1 * r2;
                 }
             }
             int j = w->jof[l];
             if (j < 0) continue;
-            /* move the sums from X to this joint's point P: d = X - P */
-            const double *P = w->jp + 3 * j;
-            double d0 = X[0] - P[0], d1 = X[1] - P[1], d2 = X[2] - P[2];
-            if (inertia) {
-                double hd = 2 * (h[0] * d0 + h[1] * d1 + h[2] * d2), dd = d0 * d0 + d1 * d1 + d2 * d2;
-                J[0] += hd - 2 * h[0] * d0 + M * (dd - d0 * d0);
-                J[1] += hd - 2 * h[1] * d1 + M * (dd - d1 * d1);
-                J[2] += hd - 2 * h[2] * d2 + M * (dd - d2 * d2);
-                J[3] += -(h[0] * d1 + d0 * h[1]) - M * d0 * d1;
-                J[4] += -(h[0] * d2 + d0 * h[2]) - M * d0 * d2;
-                J[5] += -(h[1] * d2 + d1 * h[2]) - M * d1 * d2;
-            }
-            h[0] += M * d0; h[1] += M * d1; h[2] += M * d2;
-            memcpy(X, P, sizeof X);
+            double *ch = w->ch + 3 * j;
             w->cm[j] = M;
-            memcpy(w->ch + 3 * j, h, sizeof h);
+            ch[0] = h0; ch[1] = h1; ch[2] = h2;
             if (!inertia) continue;
-            memcpy(w->cJ + 6 * j, J, sizeof J);
-            const double *z = w->jz + 3 * j;
+            double *cJ = w->cJ + 6 * j;
+            cJ[0] = J0; cJ[1] = J1; cJ[2] = J2; cJ[3] = J3; cJ[4] = J4; cJ[5] = J5;
+            /* the momentum of the twist (a, v) (angular, velocity at O): linear M v + a x h,
+             * angular J a + h x v */
+            const double *t = w->tw + 6 * j;
+            const double a0 = t[0], a1 = t[1], a2 = t[2], v0 = t[3], v1 = t[4], v2 = t[5];
             double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
-            if (!w->jpri[j]) {          /* turning about the axis through P */
-                cross3(z, h, Ff);
-                symv(J, z, Fn);
-            } else {                    /* sliding along it */
-                Ff[0] = M * z[0]; Ff[1] = M * z[1]; Ff[2] = M * z[2];
-                cross3(h, z, Fn);
-            }
+            Ff[0] = M * v0 + a1 * h2 - a2 * h1;
+            Ff[1] = M * v1 + a2 * h0 - a0 * h2;
+            Ff[2] = M * v2 + a0 * h1 - a1 * h0;
+            Fn[0] = J0 * a0 + J3 * a1 + J4 * a2 + h1 * v2 - h2 * v1;
+            Fn[1] = J3 * a0 + J1 * a1 + J5 * a2 + h2 * v0 - h0 * v2;
+            Fn[2] = J4 * a0 + J5 * a1 + J2 * a2 + h0 * v1 - h1 * v0;
         }
     }
 }
@@ -449,9 +460,10 @@ static void mirror(int n, double *D)
 
 static int all_finite(int len, const double *x)
 {
-    for (int i = 0; i < len; i++)
-        if (!isfinite(x[i])) return 0;
-    return 1;
+    /* x * 0 is nan for an infinite or nan x; no early exit, so it vectorises */
+    double s = 0;
+    for (int i = 0; i < len; i++) s += x[i] * 0;
+    return s == 0;
 }
 
 /* ---- mass matrix ---- */
@@ -463,16 +475,12 @@ static void mass_of(const dh_model *m, dh_dyn *w, int rigid, double *D)
     memset(D, 0, sizeof(double) * (size_t)n * n);
     for (int c = 0; c < w->nchain; c++)
         for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
-            /* d_ij = S_i . F_j for i <= j, the moment carried from joint to joint */
-            const double *f = w->Ff + 3 * j;
-            double nP[3] = { w->Fn[3 * j], w->Fn[3 * j + 1], w->Fn[3 * j + 2] };
-            for (int i = j; i >= w->jfirst[c]; i--) {
-                if (i < j) {
-                    const double *P1 = w->jp + 3 * (i + 1), *P0 = w->jp + 3 * i;
-                    double d[3] = { P1[0] - P0[0], P1[1] - P0[1], P1[2] - P0[2] };
-                    cross3_add(d, f, nP);
-                }
-                double v = dot3(w->jz + 3 * i, w->jpri[i] ? f : nP);
+            /* d_ij = S_i . F_j for i <= j, both about O */
+            const double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
+            const double n0 = Fn[0], n1 = Fn[1], n2 = Fn[2], f0 = Ff[0], f1 = Ff[1], f2 = Ff[2];
+            for (int i = w->jfirst[c]; i <= j; i++) {
+                const double *t = w->tw + 6 * i;
+                double v = t[0] * n0 + t[1] * n1 + t[2] * n2 + t[3] * f0 + t[4] * f1 + t[5] * f2;
                 if (w->simple) D[i * n + j] = v;
                 else couple_pair(m, w, i, j, v, D);
             }
@@ -580,11 +588,13 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
     }
     /* joints l >= j: their momentum F_l (about P) moves with the links; the sample is F_l
      * turned (slid) */
+    const double *O = w->jp + 3 * j1;
+    double OP[3] = { O[0] - P[0], O[1] - P[1], O[2] - P[2] };
     for (int l = j; l < j2; l++) {
-        const double *Pl = w->jp + 3 * l, *Ff = w->Ff + 3 * l;
-        double r[3] = { Pl[0] - P[0], Pl[1] - P[1], Pl[2] - P[2] }, nP[3];
+        const double *Ff = w->Ff + 3 * l;
+        double nP[3];
         memcpy(nP, w->Fn + 3 * l, sizeof nP);
-        cross3_add(r, Ff, nP);
+        cross3_add(OP, Ff, nP);
         double *dF = w->dF + 6 * l;
         if (!pri) {
             stencil_turn(w, z, nP, dF);
@@ -603,7 +613,19 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
     /* joints l < j: the inertia of the links that j moves changes; its samples (same mass) */
     double dh[3], dJ[6];
     {
-        const double *h = w->ch + 3 * j, *J = w->cJ + 6 * j;
+        /* about P: h + M d, J + 2 (h.d) 1 - (h d^T + d h^T) + M (|d|^2 1 - d d^T), d = O - P */
+        double M = w->cm[j], h[3], J[6];
+        {
+            const double *hO = w->ch + 3 * j, *JO = w->cJ + 6 * j, *d = OP;
+            double hd = 2 * dot3(hO, d), dd = dot3(d, d);
+            J[0] = JO[0] + hd - 2 * hO[0] * d[0] + M * (dd - d[0] * d[0]);
+            J[1] = JO[1] + hd - 2 * hO[1] * d[1] + M * (dd - d[1] * d[1]);
+            J[2] = JO[2] + hd - 2 * hO[2] * d[2] + M * (dd - d[2] * d[2]);
+            J[3] = JO[3] - (hO[0] * d[1] + d[0] * hO[1]) - M * d[0] * d[1];
+            J[4] = JO[4] - (hO[0] * d[2] + d[0] * hO[2]) - M * d[0] * d[2];
+            J[5] = JO[5] - (hO[1] * d[2] + d[1] * hO[2]) - M * d[1] * d[2];
+            for (int r = 0; r < 3; r++) h[r] = hO[r] + M * d[r];
+        }
         if (!pri) {
             double sh[3][4], sJ[6][4];
             for (int k = 0; k < 4; k++) {
@@ -625,7 +647,6 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             for (int r = 0; r < 6; r++) dJ[r] = stencil5(sJ[r], w->h);
         } else {
             /* slid by t: h + M t, J + 2 (h.t) 1 - (h t^T + t h^T) + M (|t|^2 1 - t t^T) */
-            double M = w->cm[j];
             for (int r = 0; r < 3; r++) {
                 double sp = h[r] + M * hs * z[r], sm = h[r] - M * hs * z[r];
                 dh[r] = (sp - sm) / (2 * hs);
@@ -698,8 +719,11 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
     composites(m, w, 0);
     /* V moved with v_j: -g . (h_j turned about joint j's axis), the rest of V is constant */
     for (int j = 0; j < w->nj; j++) {
-        const double *z = w->jz + 3 * j, *h = w->ch + 3 * j;
+        const double *z = w->jz + 3 * j, *hO = w->ch + 3 * j;
         if (!w->jpri[j]) {
+            /* first moment about the joint's point: h_O + M (O - P) */
+            const double *P = w->jp + 3 * j, *O = w->jp + 3 * w->jfirst[m->link_chain[w->jlink[j]]], M = w->cm[j];
+            double h[3] = { hO[0] + M * (O[0] - P[0]), hO[1] + M * (O[1] - P[1]), hO[2] + M * (O[2] - P[2]) };
             double a[3], b[3], smp[4];
             cross3(z, h, a);
             cross3(z, a, b);
@@ -716,8 +740,8 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
             double hs = slide_step(m, w, j), M = w->cm[j], smp[2];
             for (int k = 0; k < 2; k++) {
                 double t = k ? -hs : hs;
-                smp[k] = -(gv[0] * (h[0] + M * t * z[0]) + gv[1] * (h[1] + M * t * z[1]) +
-                           gv[2] * (h[2] + M * t * z[2]));
+                smp[k] = -(gv[0] * (hO[0] + M * t * z[0]) + gv[1] * (hO[1] + M * t * z[1]) +
+                           gv[2] * (hO[2] + M * t * z[2]));
             }
             w->tv[j] = (smp[0] - smp[1]) / (2 * hs);
         }
