@@ -242,10 +242,21 @@ extern "C" int dhio_format(double x, char *buf)
     if (std::isnan(x)) { std::strcpy(buf, "nan"); return 3; }
     if (std::isinf(x)) { std::strcpy(buf, x > 0 ? "inf" : "-inf"); return x > 0 ? 3 : 4; }
     if (x == 0) { buf[0] = '0'; buf[1] = 0; return 1; }  // -0 prints as 0
+    char *p = buf;
+    const double ax = std::fabs(x);
+    if (ax < 1e5 && (double)(int32_t)ax == ax) {
+        // a whole number below 10^5: its digits, as std::to_chars writes it (fixed is never
+        // longer than scientific there); 1 in every fk record, the zeros and ones of J and D
+        if (x < 0) *p++ = '-';
+        const uint32_t i = (uint32_t)ax;
+        const int len = decimal_length(i);
+        put_digits(i, p, len);
+        p[len] = 0;
+        return (int)(p + len - buf);
+    }
     uint64_t digits;
     int e10;
-    char *p = buf;
-    if (shortest(std::fabs(x), &digits, &e10)) {
+    if (shortest(ax, &digits, &e10)) {
         if (x < 0) *p++ = '-';
         p += layout(digits, e10, p);
         *p = 0;
