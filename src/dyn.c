@@ -71,6 +71,7 @@ struct dh_dyn {
     double *vd, *vdd, *tv;  /* (nj) link-variable rates; torques / forces per joint */
     double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
     double *dF;             /* (nj x 6) stencil of the moved momenta */
+    double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_il = sum_l dd_il/dv_j vd_l */
     double *J;              /* (6 x n) point Jacobian */
     /* generalized coordinates */
     double *dD;             /* (n x n x n) derivative of D */
@@ -201,7 +202,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 43 * (size_t)nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     if (!w->kin || !w->jlink || !w->jpri || !w->lc) {
         dh_dyn_free(w);
@@ -229,6 +230,8 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->S = p; p += 6 * (size_t)nj;
     w->dF = p; p += 6 * (size_t)nj;
     w->J = p; p += 6 * (size_t)n;
+    w->Dd = p; p += (size_t)nj * nj;
+    w->Pv = p; p += (size_t)nj * nj;
     w->dD = p; p += nn * n;
     w->D = p; p += nn;
     w->C = p; p += nn;
@@ -472,20 +475,28 @@ static int all_finite(int len, const double *x)
 static void mass_of(const dh_model *m, dh_dyn *w, int rigid, double *D)
 {
     int n = w->n;
-    memset(D, 0, sizeof(double) * (size_t)n * n);
-    for (int c = 0; c < w->nchain; c++)
-        for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
-            /* d_ij = S_i . F_j for i <= j, both about O */
-            const double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
+    if (w->simple) {
+        /* joint j is q_j: row j of the lower triangle, d_ji = S_i . F_j, then mirrored */
+        for (int j = 0; j < n; j++) {
+            const double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j, *t = w->tw;
             const double n0 = Fn[0], n1 = Fn[1], n2 = Fn[2], f0 = Ff[0], f1 = Ff[1], f2 = Ff[2];
-            for (int i = w->jfirst[c]; i <= j; i++) {
-                const double *t = w->tw + 6 * i;
-                double v = t[0] * n0 + t[1] * n1 + t[2] * n2 + t[3] * f0 + t[4] * f1 + t[5] * f2;
-                if (w->simple) D[i * n + j] = v;
-                else couple_pair(m, w, i, j, v, D);
-            }
+            double *row = D + j * n;
+            for (int i = 0; i <= j; i++, t += 6)
+                row[i] = t[0] * n0 + t[1] * n1 + t[2] * n2 + t[3] * f0 + t[4] * f1 + t[5] * f2;
         }
-    mirror(n, D);
+        for (int i = 0; i < n; i++)
+            for (int j = i + 1; j < n; j++) D[i * n + j] = D[j * n + i];
+    } else {
+        memset(D, 0, sizeof(double) * (size_t)n * n);
+        for (int c = 0; c < w->nchain; c++)
+            for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
+                /* d_ij = S_i . F_j for i <= j, both about O */
+                const double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
+                for (int i = w->jfirst[c]; i <= j; i++)
+                    couple_pair(m, w, i, j, dot3(w->tw + 6 * i, Fn) + dot3(w->tw + 6 * i + 3, Ff), D);
+            }
+        mirror(n, D);
+    }
     if (!rigid)
         for (int k = 0; k < n; k++) D[k * n + k] += motor_inertia(m, k);
 }
@@ -549,24 +560,25 @@ static void sample_rot(const dh_dyn *w, int k, const double *z, double *R)
     R[6] = v * z[2] * z[0] - s * z[1]; R[7] = v * z[2] * z[1] + s * z[0]; R[8] = c + v * z[2] * z[2];
 }
 
-/* dx = the stencil of x turned about z: x(angle) = x + s (z x x) + v z x (z x x) */
+/* dx = the stencil of x turned about z: the samples x(angle) = x + s (z x x) + v z x (z x x)
+ * at the angles +h, -h, +2h, -2h */
 static void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *dx)
 {
+    const double s1 = w->sv[0], v1 = w->sv[1], s2 = w->sv[2], v2 = w->sv[3], d = 12 * w->h;
     double a[3], b[3];
     cross3(z, x, a);
     cross3(z, a, b);
     for (int r = 0; r < 3; r++) {
-        double smp[4];
-        for (int k = 0; k < 4; k++) {
-            double s = w->sv[k < 2 ? 0 : 2], v = w->sv[k < 2 ? 1 : 3];
-            smp[k] = x[r] + (k & 1 ? -s : s) * a[r] + v * b[r];
-        }
-        dx[r] = stencil5(smp, w->h);
+        double p1 = x[r] + s1 * a[r] + v1 * b[r], m1 = x[r] - s1 * a[r] + v1 * b[r];
+        double p2 = x[r] + s2 * a[r] + v2 * b[r], m2 = x[r] - s2 * a[r] + v2 * b[r];
+        dx[r] = (8 * (p1 - m1) - (p2 - m2)) / d;
     }
 }
 
-/* dD/dv_j of one chain's link-variable D for joint j (not the chain's first), added through the
- * coupling into dD (n x n x n, upper triangles).  needs link_data and composites. */
+/* dD/dv_j of one chain's link-variable D for joint j (not the chain's first): added through the
+ * coupling into dD (n x n x n, upper triangles), or, when dD is NULL, contracted with the
+ * link-variable rates w->vd into w->Dd (upper triangle) and w->Pv.  needs link_data and
+ * composites. */
 static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
 {
     int n = w->n, j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
@@ -677,6 +689,23 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         }
     }
     /* entries d_il, i < j, i <= l: the twist of i at P on the change of F_l */
+    if (!dD) {
+        /* Ddot += vd_j dD/dv_j;  P[.][j] = dD/dv_j vd (both halves of the symmetric slice) */
+        int nj = w->nj;
+        const double *vd = w->vd;
+        double vj = vd[j], *Dd = w->Dd, *Pv = w->Pv;
+        for (int i = j1; i < j; i++) {
+            const double *S = w->S + 6 * i;
+            for (int l = i; l < j2; l++) {
+                const double *dF = w->dF + 6 * l;
+                double v = dot3(S, dF) + dot3(S + 3, dF + 3);
+                Dd[i * nj + l] += vj * v;
+                Pv[i * nj + j] += v * vd[l];
+                if (l != i) Pv[l * nj + j] += v * vd[i];
+            }
+        }
+        return;
+    }
     for (int t = m->term_first[w->jlink[j]]; t < m->term_first[w->jlink[j] + 1]; t++) {
         double cf = m->term_coef[t];
         double *U = dD + (size_t)m->term_q[t] * n * n;
@@ -786,23 +815,46 @@ void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
     christoffel_of(w->n, w->dD, c);
 }
 
-/* C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) */
-static void coriolis_of(int n, const double *dD, const double *qd, double *C)
+/* C (n x n) += the part of M^T A M that the link-variable entry a_il = val (any i, l of one
+ * chain) gives: not symmetric, so every pair of terms lands once */
+static void couple_full(const dh_model *m, const dh_dyn *w, int i, int l, double val, double *C)
 {
-    size_t nn = (size_t)n * n;
-    for (int k = 0; k < n; k++)
-        for (int j = 0; j < n; j++) {
-            double s = 0;
-            for (int i = 0; i < n; i++)
-                s += qd[i] * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
-            C[k * n + j] = 0.5 * s;
-        }
+    int n = w->n, li = w->jlink[i], ll = w->jlink[l];
+    for (int t = m->term_first[li]; t < m->term_first[li + 1]; t++)
+        for (int u = m->term_first[ll]; u < m->term_first[ll + 1]; u++)
+            C[m->term_q[t] * n + m->term_q[u]] += m->term_coef[t] * m->term_coef[u] * val;
 }
 
+/* contracted early: in link variables (vd = M qd) C = 1/2 (Ddot + P - P^T) with
+ * Ddot = sum_j vd_j dD/dv_j and P_ij = sum_l dd_il/dv_j vd_l, which is
+ * C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) in q after M^T . M;
+ * no n^3 array. */
 void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
 {
-    dhd_mass(m, q, 1, w, w->dD);
-    coriolis_of(w->n, w->dD, qd, C);
+    int n = w->n, nj = w->nj;
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    link_rates(m, w, qd, w->vd);
+    double *Dd = w->Dd, *Pv = w->Pv;
+    memset(Dd, 0, sizeof(double) * (size_t)nj * nj);
+    memset(Pv, 0, sizeof(double) * (size_t)nj * nj);
+    for (int c = 0; c < w->nchain; c++)
+        for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, NULL);
+    if (w->simple) {
+        for (int i = 0; i < n; i++)
+            for (int l = 0; l < n; l++) {
+                double d = i <= l ? Dd[i * nj + l] : Dd[l * nj + i];
+                C[i * n + l] = 0.5 * (d + Pv[i * nj + l] - Pv[l * nj + i]);
+            }
+        return;
+    }
+    memset(C, 0, sizeof(double) * (size_t)n * n);
+    for (int c = 0; c < w->nchain; c++)
+        for (int i = w->jfirst[c]; i < w->jfirst[c + 1]; i++)
+            for (int l = w->jfirst[c]; l < w->jfirst[c + 1]; l++) {
+                double d = i <= l ? Dd[i * nj + l] : Dd[l * nj + i];
+                couple_full(m, w, i, l, 0.5 * (d + Pv[i * nj + l] - Pv[l * nj + i]), C);
+            }
 }
 
 void dh_friction(const dh_model *m, const double *qd, double *f)
