@@ -42,6 +42,7 @@ run() {  # label verb cmd...: time it, compare with the serial output, print a r
 
 echo
 echo "GNU parallel: $N UR5 records a verb from a file, $CORES cores, stdout to a file (wall clock)"
+echo "load average $(cut -d' ' -f1-3 /proc/loadavg): other work on the cores takes the gain away"
 printf '  %-52s %10s %8s  %s\n' "command" "records/s" "vs alone" "output vs dhsolve alone"
 for verb in $VERBS; do
     "$CF" time "$tmp/t" "$DHSOLVE" "$verb" "$ROBOT" < "$tmp/q.$verb" > "$tmp/serial.$verb"

@@ -56,7 +56,7 @@ cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
 echo
 echo "stream: $N UR5 records from a file, stdout to /dev/null, best of $REPS"
 echo "(records/s: wall clock; per CPU s: records per second of user + system time)"
-echo "machine: $cpu, $(nproc) cores; input: $(awk -v b="$bytes6" -v n="$N" 'BEGIN { printf "%.0f", b / n }') bytes a record (6 x %.17g)"
+echo "machine: $cpu, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg); input: $(awk -v b="$bytes6" -v n="$N" 'BEGIN { printf "%.0f", b / n }') bytes a record (6 x %.17g)"
 printf '  %-40s %11s %11s %8s %12s\n' "program" "records/s" "per CPU s" "MB/s in" "peak RSS"
 set -- $(best_of "$REPS" "$tmp/q.txt" "$CF" fk)
 row "C filter: strtod, UR5 fk, printf %.17g" "$1" "$2" "$3" "$bytes6"
