@@ -64,6 +64,7 @@ struct dh_dyn {
     /* per joint at q */
     double *jz, *jp;        /* (nj x 3) axis, its point (origin of the frame that carries it) */
     double *tw;             /* (nj x 6) unit twist: angular, velocity of the chain's point O */
+    double *O;              /* (nchain x 3) the chain's reference point */
     double *cm;             /* (nj) mass the joint moves */
     double *ch;             /* (nj x 3) its first moment about O */
     double *cJ;             /* (nj x 6) its inertia about O */
@@ -202,7 +203,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     if (!w->kin || !w->jlink || !w->jpri || !w->lc) {
         dh_dyn_free(w);
@@ -219,6 +220,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jz = p; p += 3 * (size_t)nj;
     w->jp = p; p += 3 * (size_t)nj;
     w->tw = p; p += 6 * (size_t)nj;
+    w->O = p; p += 3 * (size_t)nc;
     w->cm = p; p += nj;
     w->ch = p; p += 3 * (size_t)nj;
     w->cJ = p; p += 6 * (size_t)nj;
@@ -344,24 +346,40 @@ static void link_data(const dh_model *m, const double *q, dh_dyn *w, int inertia
         o[2] = R[6] * c[0] + R[7] * c[1] + R[8] * c[2] + fr->p[2];
         if (inertia) rot_inertia(R, m->inertia + 9 * l, w->lI + 6 * l);
     }
-    for (int c = 0; c < w->nchain; c++)
-        for (int j = w->jfirst[c]; j < w->jfirst[c + 1]; j++) {
-            const dh_frame *f = w->jaxis[j] < 0 ? &m->base : &k->frame[w->jaxis[j]];
-            double *z = w->jz + 3 * j, *P = w->jp + 3 * j, *t = w->tw + 6 * j;
-            z[0] = f->R[2]; z[1] = f->R[5]; z[2] = f->R[8];
-            P[0] = f->p[0]; P[1] = f->p[1]; P[2] = f->p[2];
+    for (int j = 0; j < w->nj; j++) {
+        const dh_frame *f = w->jaxis[j] < 0 ? &m->base : &k->frame[w->jaxis[j]];
+        double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+        z[0] = f->R[2]; z[1] = f->R[5]; z[2] = f->R[8];
+        P[0] = f->p[0]; P[1] = f->p[1]; P[2] = f->p[2];
+    }
+    for (int c = 0; c < w->nchain; c++) {
+        int j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
+        if (j1 == j2) continue;
+        /* O: the centre of mass of the chain's moving links (else its first joint point).
+         * composites about O carry m |c - O|^2 terms that cancel in the entries, and this O
+         * makes their sum smallest */
+        double *O = w->O + 3 * c, M = 0, s0 = 0, s1 = 0, s2 = 0;
+        for (int l = w->jlink[j1]; l < m->chain_first[c + 1]; l++) {
+            if (!w->body[l]) continue;
+            const double ml = m->mass[l], *cl = w->lc + 3 * l;
+            M += ml;
+            s0 += ml * cl[0]; s1 += ml * cl[1]; s2 += ml * cl[2];
+        }
+        if (M > 0) { O[0] = s0 / M; O[1] = s1 / M; O[2] = s2 / M; }
+        else memcpy(O, w->jp + 3 * j1, 3 * sizeof(double));
+        for (int j = j1; j < j2; j++) {
+            const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+            double *t = w->tw + 6 * j;
             if (w->jpri[j]) {
                 t[0] = t[1] = t[2] = 0;
                 memcpy(t + 3, z, 3 * sizeof(double));
             } else {
-                /* O is the chain's first joint point: nothing moves it, and every distance
-                 * from it is within the arm's reach */
-                const double *O = w->jp + 3 * w->jfirst[c];
                 double r[3] = { P[0] - O[0], P[1] - O[1], P[2] - O[2] };
                 memcpy(t, z, 3 * sizeof(double));
                 cross3(r, z, t + 3);
             }
         }
+    }
 }
 
 /* for every joint: mass, first moment and (with inertia) inertia about the chain's point O of
@@ -372,7 +390,7 @@ static void composites(const dh_model *m, dh_dyn *w, int inertia)
     for (int c = 0; c < w->nchain; c++) {
         int j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
         if (j1 == j2) continue;
-        const double *O = w->jp + 3 * j1;
+        const double *O = w->O + 3 * c;
         const double O0 = O[0], O1 = O[1], O2 = O[2];
         double M = 0, h0 = 0, h1 = 0, h2 = 0, J0 = 0, J1 = 0, J2 = 0, J3 = 0, J4 = 0, J5 = 0;
         for (int l = m->chain_first[c + 1] - 1; l >= w->jlink[j1]; l--) {
@@ -600,7 +618,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
     }
     /* joints l >= j: their momentum F_l (about P) moves with the links; the sample is F_l
      * turned (slid) */
-    const double *O = w->jp + 3 * j1;
+    const double *O = w->O + 3 * c;
     double OP[3] = { O[0] - P[0], O[1] - P[1], O[2] - P[2] };
     for (int l = j; l < j2; l++) {
         const double *Ff = w->Ff + 3 * l;
@@ -751,7 +769,7 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
         const double *z = w->jz + 3 * j, *hO = w->ch + 3 * j;
         if (!w->jpri[j]) {
             /* first moment about the joint's point: h_O + M (O - P) */
-            const double *P = w->jp + 3 * j, *O = w->jp + 3 * w->jfirst[m->link_chain[w->jlink[j]]], M = w->cm[j];
+            const double *P = w->jp + 3 * j, *O = w->O + 3 * m->link_chain[w->jlink[j]], M = w->cm[j];
             double h[3] = { hO[0] + M * (O[0] - P[0]), hO[1] + M * (O[1] - P[1]), hO[2] + M * (O[2] - P[2]) };
             double a[3], b[3], smp[4];
             cross3(z, h, a);
