@@ -8,8 +8,8 @@
 # returned q must lie inside the limits. success rate, residuals and iterations are TAP
 # comments; ur5, puma560 and panda must reach 99 %, every robot 95 %.
 # then: unreachable targets (ok 0, the stream goes on, exit status 1, <stdin>:N message),
-# bad targets (exit 1, the stream stops), target forms, seeds, options, and the examples of
-# man/ik-section.roff.
+# bad targets (exit 1, the stream stops), target forms, seeds, options, completion.
+# (the ik examples of man/dhsolve.1 run in tests/test_man_examples.py.)
 D=${DHSOLVE:-./dhsolve}
 T=$(mktemp -d "${TMPDIR:-/tmp}/dhik.XXXXXX")
 trap 'rm -rf "$T"' EXIT
@@ -169,22 +169,6 @@ check "$?" 2 "--residual applies to ik only"
 out=$("$D" fk robots/ppp.dh 0.1 0.2 0.3 | "$D" ik robots/ppp.dh)
 echo "$out" | awk '{ exit !(($1 - 0.1)^2 + ($2 - 0.2)^2 + ($3 - 0.3)^2 < 1e-18 && $4 == 1) }' \
     && ok "ppp: a Cartesian arm solves fk's pose (position rows)" || not_ok "ppp: fk's pose" "got $out"
-
-# ---- the examples of man/ik-section.roff: each "$ command" block runs, output as shown ----
-bin=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
-mkdir "$T/bin" && ln -s "$bin" "$T/bin/dhsolve"
-sed -n '/^\.EX/,/^\.EE/p' man/ik-section.roff | sed 's/\\-/-/g; s/\\e/\\/g; s/\\(aq/'"'"'/g; s/\\(dq/"/g; s/\\&//g' > "$T/ex"
-awk -v dir="$T" '
-    /^\.EX/ { b++; k = 0; next }
-    /^\.EE/ { next }
-    /^\$ / { k++; f = dir "/ex" b "_" k; print substr($0, 3) > (f ".cmd"); close(f ".cmd"); printf "" > (f ".want"); next }
-    { print >> (dir "/ex" b "_" k ".want") }' "$T/ex"
-for c in "$T"/ex*.cmd; do
-    [ -e "$c" ] || continue
-    w=${c%.cmd}.want
-    got=$(PATH="$T/bin:$PATH" LC_ALL=C bash "$c" 2>&1)
-    check "$got" "$(cat "$w")" "man/ik-section.roff example: $(cut -c1-70 "$c")"
-done
 
 # ---- bash completion (scripts/dhsolve.bash, without the bash-completion package) ----
 if command -v bash > /dev/null 2>&1; then
