@@ -170,6 +170,10 @@ out=$("$D" fk robots/ppp.dh 0.1 0.2 0.3 | "$D" ik robots/ppp.dh)
 echo "$out" | awk '{ exit !(($1 - 0.1)^2 + ($2 - 0.2)^2 + ($3 - 0.3)^2 < 1e-18 && $4 == 1) }' \
     && ok "ppp: a Cartesian arm solves fk's pose (position rows)" || not_ok "ppp: fk's pose" "got $out"
 
+# dhsolve on PATH, as the completion and the user call it
+bin=$(cd "$(dirname "$D")" && pwd)/$(basename "$D")
+mkdir "$T/bin" && ln -s "$bin" "$T/bin/dhsolve"
+
 # ---- bash completion (scripts/dhsolve.bash, without the bash-completion package) ----
 if command -v bash > /dev/null 2>&1; then
     cat > "$T/comp.bash" <<'EOS'
