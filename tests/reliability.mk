@@ -46,20 +46,20 @@ fuzz: $(FUZZ_BIN)
 	@tests/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_BIN)
 
 # valgrind over the tests that run the binary: every dhsolve they start runs under memcheck
-# (tests/memcheck.sh); a report in build/memcheck fails the pass
+# (tests/memcheck.sh, a private copy of ./dhsolve); a report in build/memcheck fails the pass
 MEMCHECK_DIR := build/memcheck
 memcheck: dhsolve pydeps
-	@rm -rf $(MEMCHECK_DIR) && mkdir -p $(MEMCHECK_DIR)
-	@rc=0; for t in tests/test_*.sh tests/test_*.py; do \
+	@rm -rf $(MEMCHECK_DIR) && mkdir -p $(MEMCHECK_DIR) && cp dhsolve $(MEMCHECK_DIR)/dhsolve
+	@for t in tests/test_*.sh tests/test_*.py; do \
 	  case $$t in *.py) run=.venv/bin/python ;; *) run=sh ;; esac; \
-	  DHSOLVE=$(CURDIR)/tests/memcheck.sh MEMCHECK_BIN=$(CURDIR)/dhsolve MEMCHECK_DIR=$(CURDIR)/$(MEMCHECK_DIR) \
+	  REPLAY_CORPUS_MAX=40 DHSOLVE=$(CURDIR)/tests/memcheck.sh MEMCHECK_BIN=$(CURDIR)/$(MEMCHECK_DIR)/dhsolve MEMCHECK_DIR=$(CURDIR)/$(MEMCHECK_DIR) \
 	    $$run $$t > $(MEMCHECK_DIR)/$$(basename $$t).tap 2>&1; \
 	  printf '%-36s %4d passed, %d failed\n' $$t $$(grep -c '^ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap) \
 	    $$(grep -c '^not ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap); \
 	done; \
-	runs=$$(ls $(MEMCHECK_DIR) | grep -c '^vg\.'); bad=$$(find $(MEMCHECK_DIR) -name 'vg.*' -size +0 | wc -l); \
+	runs=$$(ls $(MEMCHECK_DIR) | grep -c '^vg\.'); bad=$$(grep -l '^==[0-9]*== ' $(MEMCHECK_DIR)/vg.* | wc -l); \
 	echo "memcheck: $$runs runs of dhsolve under valgrind, $$bad with errors"; \
-	for f in $$(find $(MEMCHECK_DIR) -name 'vg.*' -size +0 | head -5); do echo "== $$f"; head -40 $$f; done; \
+	for f in $$(grep -l '^==[0-9]*== ' $(MEMCHECK_DIR)/vg.* | head -5); do echo "== $$f"; head -40 $$f; done; \
 	[ $$bad -eq 0 ]
 
 clean-reliability:

@@ -3,10 +3,14 @@
  * robot with named configurations (tests/fuzz/record.dh), then fk, jac and rank of every
  * record that holds n values.  checks: the parser yields only finite numbers, a bad token
  * always has a message, and finite joint values give finite poses, Jacobians and a sane
- * rank.  build and run: make fuzz (tests/fuzz/run.sh, from the repository root). */
+ * rank.  and the numbers themselves (numio): the fast path of a record's number reads what
+ * the full parser reads, and every finite double (the tokens', and the input's first 256
+ * bytes taken eight at a time) formats to text that reads back to the same bits.
+ * build and run: make fuzz (tests/fuzz/run.sh, from the repository root). */
 #define _GNU_SOURCE
 #include "kin.h"
 #include "model.h"
+#include "numio.h"
 #include "rank.h"
 #include "records.h"
 
@@ -44,8 +48,72 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     return 0;
 }
 
+static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+/* significant digits of a number's text: mantissa digits without leading/trailing zeros */
+static int sig_digits(const char *b)
+{
+    char d[40];
+    int n = 0;
+    for (; *b && *b != 'e' && *b != 'E'; b++)
+        if (*b >= '0' && *b <= '9' && (n || *b != '0')) d[n++] = *b;
+    while (n > 1 && d[n - 1] == '0') n--;
+    return n ? n : 1;
+}
+
+/* x formats to text that dhio_parse (and the fast path) read back to the same bits, with no
+ * more significant digits than the C library's shortest %.*e that reads back (which rounds
+ * correctly at each precision, so it can need one more: 6.518515124270356e+91 reads back,
+ * %.15e gives ...355e+91), or as an integer no longer than that */
+static void round_trip(double x)
+{
+    if (!isfinite(x)) return;
+    char b[48];
+    int n = dhio_format(x, b);
+    CHECK(n > 0 && n <= 32 && (size_t)n == strlen(b));
+    double y;
+    int range = 0;
+    CHECK(dhio_parse(b, b + n, &y, &range) == (size_t)n && !range);
+    CHECK(memcmp(&x, &y, sizeof x) == 0 || (x == 0 && y == 0));
+    if (dhio_parse_plain(b, b + n, &y)) CHECK(memcmp(&x, &y, sizeof x) == 0 || (x == 0 && y == 0));
+    int p = 1;
+    char c[48];
+    for (; p <= 17; p++) {
+        snprintf(c, sizeof c, "%.*e", p - 1, x);
+        if (strtod(c, NULL) == x) break;
+    }
+    CHECK(p <= 17);
+    CHECK(sig_digits(b) <= p || (!strpbrk(b, ".eE") && (size_t)n <= strlen(c)));
+}
+
+/* every token of a line: the fast path agrees with the full parser */
+static void tokens(const char *s, size_t len)
+{
+    const char *p = s, *e = s + len;
+    while (p < e) {
+        while (p < e && is_sep(*p)) p++;
+        const char *t = p;
+        while (p < e && !is_sep(*p)) p++;
+        if (t == p) break;
+        double v, w;
+        int range = 0;
+        size_t fast = dhio_parse_plain(t, e, &v);
+        if (fast && (t + fast == e || is_sep(t[fast]))) {
+            CHECK(t + fast == p);
+            CHECK(dhio_parse(t, p, &w, &range) == fast && !range);
+            CHECK(memcmp(&v, &w, sizeof v) == 0 && isfinite(v));
+        }
+        if (dhio_parse(t, p, &w, &range) == (size_t)(p - t) && !range) round_trip(w);
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
+    for (size_t i = 0; i + 8 <= size && i < 256; i += 8) {   /* the first 32 doubles */
+        double x;
+        memcpy(&x, data + i, sizeof x);
+        round_trip(x);
+    }
     CHECK(ftruncate(fd, 0) == 0 && pwrite(fd, data, size, 0) == (ssize_t)size);
     CHECK(lseek(fd, 0, SEEK_SET) == 0);
     /* a fresh reader on the same buffer */
@@ -64,6 +132,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         CHECK(rd.line == ++lines);
         if (st != DH_READ_LINE) continue;
         CHECK(len <= DH_LINE_MAX && memchr(line, '\n', len) == NULL);
+        tokens(line, len);
         char msg[256] = "";
         int blank = 0;
         int got = dh_parse_record(m, line, len, rec, want, deg, &blank, msg, sizeof msg);
