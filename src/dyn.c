@@ -12,8 +12,10 @@
  *
  * mass matrix (exact, no differentiation): the sum over links of Jv^T m Jv + Jw^T R I R^T Jw,
  * grouped by the deepest link: d_ij (i <= j) = S_i . F_j, F_j = the momentum of the links that
- * joint j moves (their composite inertia about joint j's point) at unit rate of joint j, S_i
- * joint i's twist (its Jacobian column).  O(n^2) instead of O(n^3).
+ * joint j moves at unit rate of joint j (from their composite inertia), S_i joint i's unit
+ * twist (its Jacobian column), both about one point O per chain: O(n^2) instead of O(n^3).
+ * O is the centre of mass of the chain's moving links, which makes the parallel-axis terms
+ * m |c - O|^2 that cancel in the entries smallest: D stays within a few ulp of max |D|.
  *
  * error of the derivatives (the man page repeats this)
  *   stencil  S(h) = [8 (f(x+h) - f(x-h)) - (f(x+2h) - f(x-2h))] / (12 h)
@@ -35,7 +37,11 @@
  * links that l moves, turned; d_ij for i, j >= l are unchanged (everything there turns
  * together) and are not evaluated.  entries are linear in the moved forces and inertia, so
  * the stencil is taken on those and the (linear) products with the twists come after: the same
- * value as the stencil of the entries, in fewer operations.
+ * value as the stencil of the entries, in fewer operations.  C is contracted with qd as the
+ * entries come (dh_coriolis), so it needs no n^3 array.
+ *
+ * tau (dh_inverse_rnea): newton-euler per chain in base axes, exact; dh_inverse_lagrange keeps
+ * D qdd + C qd + phi from the derivatives above, and the tests hold the two together.
  */
 #include <math.h>
 #include <stdio.h>
