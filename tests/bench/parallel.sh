@@ -16,7 +16,7 @@ if ! command -v parallel > /dev/null 2>&1; then
 fi
 # fk is lighter than parallel's own work of cutting, buffering and joining the stream; rank
 # (an SVD a record) and id (the dynamics) are heavy enough to scale
-if [ "${BENCH_QUICK:-0}" = 1 ]; then N=100000 VERBS="fk rank"; else N=1000000 VERBS="fk rank id"; fi
+if [ "${BENCH_QUICK:-0}" = 1 ]; then N=200000 VERBS="fk rank"; else N=1000000 VERBS="fk rank id"; fi
 CORES=$(nproc)
 CF=$BUILD/bench/cfilter
 mkdir -p "$BUILD/bench"
@@ -36,19 +36,22 @@ run() {  # label verb cmd...: time it, compare with the serial output, print a r
     read -r s k st c < "$tmp/t"
     [ "$st" = 0 ] || { echo "parallel.sh: $label exited with status $st" >&2; exit 1; }
     if cmp -s "$tmp/out" "$tmp/serial.$verb"; then same="identical, in order"; else same="DIFFERS"; fi
-    awk -v l="$label" -v s="$s" -v n="$N" -v b="$base" -v c="$same" \
-        'BEGIN { printf "  %-52s %10.0f %7.2fx  %s\n", l, n / s, (n / s) / b, c }'
+    rate=$(awk -v s="$s" -v n="$N" 'BEGIN { print n / s }')
+    [ -n "$j1" ] || j1=$rate
+    awk -v l="$label" -v r="$rate" -v b="$base" -v j="$j1" -v c="$same" \
+        'BEGIN { printf "  %-56s %10.0f %7.2fx %7.2fx  %s\n", l, r, r / b, r / j, c }'
 }
 
 echo
 echo "GNU parallel: $N UR5 records a verb from a file, $CORES cores, stdout to a file (wall clock)"
 echo "load average $(cut -d' ' -f1-3 /proc/loadavg): other work on the cores takes the gain away"
-printf '  %-52s %10s %8s  %s\n' "command" "records/s" "vs alone" "output vs dhsolve alone"
+printf '  %-56s %10s %8s %8s  %s\n' "command" "records/s" "vs alone" "vs -j 1" "output vs dhsolve alone"
 for verb in $VERBS; do
     "$CF" time "$tmp/t" "$DHSOLVE" "$verb" "$ROBOT" < "$tmp/q.$verb" > "$tmp/serial.$verb"
     read -r s k st c < "$tmp/t"
     base=$(awk -v s="$s" -v n="$N" 'BEGIN { print n / s }')
-    awk -v l="dhsolve $verb (alone)" -v b="$base" 'BEGIN { printf "  %-52s %10.0f %7.2fx\n", l, b, 1 }'
+    awk -v l="dhsolve $verb (alone)" -v b="$base" 'BEGIN { printf "  %-56s %10.0f %7.2fx\n", l, b, 1 }'
+    j1=""
     j=1
     while [ "$j" -le "$CORES" ]; do
         run "parallel --pipe --keep-order --block 4M -j $j" "$verb" \
