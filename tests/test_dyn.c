@@ -330,6 +330,26 @@ static void skew_at(const dh_model *m, dh_dyn *w, const char *name)
 }
 static void t_dD_and_skew(void **st) { (void)st; each_robot(20, 10, skew_at); }
 
+/* dh_coriolis contracts with qd as it goes; it must equal sum_i c_ijk qd_i of the symbols */
+static void contract_at(const dh_model *m, dh_dyn *w, const char *name)
+{
+    int n = m->nq;
+    double q[NMAX], qd[NMAX], D[NMAX * NMAX], c[NMAX * NMAX * NMAX], C[NMAX * NMAX];
+    rand_q(m, q);
+    rand_v(n, 2, qd);
+    dh_mass(m, q, 1, w, D);
+    dh_christoffel(m, q, w, c);
+    dh_coriolis(m, q, qd, w, C);
+    double s = maxabs(n * n, D) * maxabs(n, qd);
+    for (int k = 0; k < n; k++)
+        for (int j = 0; j < n; j++) {
+            double ref = 0;
+            for (int i = 0; i < n; i++) ref += c[(i * n + j) * n + k] * qd[i];
+            assert_near(C[k * n + j], ref, 1e-12 * s, lab("%s C[%d][%d] vs sum_i c_ijk qd_i", name, k, j));
+        }
+}
+static void t_coriolis_contraction(void **st) { (void)st; each_robot(60, 10, contract_at); }
+
 /* tau from dh_inverse fed to dh_forward gives qdd back, with and without drives */
 static void roundtrip_at(const dh_model *m, dh_dyn *w, const char *name)
 {
@@ -539,6 +559,7 @@ int main(void)
         cmocka_unit_test(t_report),
         cmocka_unit_test(t_spd),
         cmocka_unit_test(t_dD_and_skew),
+        cmocka_unit_test(t_coriolis_contraction),
         cmocka_unit_test(t_inverse_forward),
         cmocka_unit_test(t_rnea_lagrange),
         cmocka_unit_test(t_gravity_exact),
