@@ -826,11 +826,14 @@ void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
 static void christoffel_of(int n, const double *dD, double *c)
 {
     size_t nn = (size_t)n * n;
+    /* c_ijk = c_jik (the slices of dD are exactly symmetric): half of them, then copied */
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++)
+        for (int j = i; j < n; j++) {
+            double *cij = c + ((size_t)i * n + j) * n;
             for (int k = 0; k < n; k++)
-                c[((size_t)i * n + j) * n + k] =
-                    0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
+                cij[k] = 0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
+            if (j > i) memcpy(c + ((size_t)j * n + i) * n, cij, sizeof(double) * n);
+        }
 }
 
 void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
