@@ -78,7 +78,7 @@ struct dh_dyn {
     double *vd, *vdd, *tv;  /* (nj) link-variable rates; torques / forces per joint */
     double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
     double *dF;             /* (nj x 6) stencil of the moved momenta */
-    double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_il = sum_l dd_il/dv_j vd_l */
+    double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_ij = sum_l dd_il/dv_j vd_l */
     double *J;              /* (6 x n) point Jacobian */
     /* generalized coordinates */
     double *dD;             /* (n x n x n) derivative of D */
