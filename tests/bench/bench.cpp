@@ -523,6 +523,7 @@ int main(int argc, char **argv)
     for (const std::string &p : paths) {
         dh_diag d;
         dh_model *m = dh_load(p.c_str(), &d, NULL, 0);
+        if (std::find(temps.begin(), temps.end(), p) != temps.end()) unlink(p.c_str());  // read: gone
         if (!m) {
             fprintf(stderr, "bench: %s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);
             status = 2;
@@ -531,7 +532,6 @@ int main(int argc, char **argv)
         bench_robot(m);
         dh_free(m);
     }
-    for (const std::string &p : temps) unlink(p.c_str());
     rmdir(dir);
     print_table();
     print_growth(sizes);
