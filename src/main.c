@@ -146,8 +146,16 @@ static void print_info_text(const dh_model *m, FILE *f)
             fputc('\n', f);
         }
     }
-    if (m->source[0]) fprintf(f, "\nsource\n  %s\n", m->source);
-    if (m->notes[0]) fprintf(f, "\nnotes\n  %s\n", m->notes);
+    const char *text[2] = { m->source, m->notes }, *head[2] = { "source", "notes" };
+    for (int t = 0; t < 2; t++) {
+        if (!text[t][0]) continue;
+        fprintf(f, "\n%s\n  ", head[t]);
+        for (const char *p = text[t]; *p; p++) {
+            fputc(*p, f);
+            if (*p == '\n') fputs("  ", f);
+        }
+        fputc('\n', f);
+    }
 }
 
 static void json_str(FILE *f, const char *s)
