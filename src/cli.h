@@ -19,6 +19,7 @@ typedef struct {
     const char *verb, *robot;
     int format;             /* -1 until chosen */
     int deg, all, tool_axes, christoffel, rigid, unbuffered, keep_going, limits;
+    int lagrange;           /* id: tau by the Lagrangian path instead of newton-euler */
     double tol;
     double dt, time;        /* sim: step and duration (0 = default) */
     long steps, every;      /* sim: step count (0 = from time), print every k-th step */

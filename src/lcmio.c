@@ -146,7 +146,7 @@ static const spec jac_spec[] = {
     { "singular", DH_ITEM_BOOL, 0, 0 }, { "manipulability", DH_ITEM_NUMBER, 0, 0 },
     { "condition", DH_ITEM_NUMBER, 0, 0 }, { "sigma", DH_ITEM_VECTOR, 0, ANY },
     { "lost", DH_ITEM_LIST, ANY, ANY }, { "null", DH_ITEM_LIST, ANY, NQ },
-    { "task", DH_ITEM_STRING, 0, 0 }, { NULL, 0, 0, 0 } };
+    { "task", DH_ITEM_STRING, 0, 0 }, { "singularity", DH_ITEM_STRING, 0, 0 }, { NULL, 0, 0, 0 } };
 static const spec state_spec[] = {
     { "q", DH_ITEM_VECTOR, 0, NQ }, { "qd", DH_ITEM_VECTOR, 0, NQ }, { "qdd", DH_ITEM_VECTOR, 0, NQ },
     { "tau", DH_ITEM_VECTOR, 0, NQ }, { "t", DH_ITEM_NUMBER, 0, 0 }, { NULL, 0, 0, 0 } };
@@ -289,7 +289,7 @@ static int encode_jacobian(dhl *l, const dh_item *it, int n, const void **data)
     m.cols = l->nq;
     m.rank = m.full = -1;
     m.manipulability = m.condition = NAN;
-    m.task = "";
+    m.task = m.singularity = "";
     const dh_item *x;
     if ((x = find(it, n, "J"))) { m.rows = x->rows; m.J = rows_of(l, x->v, x->rows, x->cols); }
     if ((x = find(it, n, "rank"))) m.rank = (int32_t)x->i;
@@ -301,6 +301,7 @@ static int encode_jacobian(dhl *l, const dh_item *it, int n, const void **data)
     if ((x = find(it, n, "lost"))) { m.m = x->cols; m.nlost = x->rows; m.lost = rows_of(l, x->v, x->rows, x->cols); }
     if ((x = find(it, n, "null"))) { m.nnull = x->rows; m.nullspace = rows_of(l, x->v, x->rows, x->cols); }
     if ((x = find(it, n, "task"))) m.task = (char *)(x->s ? x->s : "");
+    if ((x = find(it, n, "singularity"))) m.singularity = (char *)(x->s ? x->s : "");
     ENCODE(dhsolve_jacobian_t, m, data);
 }
 

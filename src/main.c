@@ -258,6 +258,7 @@ static void help(void)
          "      --task ROWS    rank: task rows, e.g. 'x,y' or 'x,y,z,rx,ry,rz'\n"
          "      --limits MODE  values outside the file's limits: warn (default), error, ignore\n"
          "      --christoffel  dyn: add the Christoffel symbols c[i][j][k]\n"
+         "      --method M     id: 'newton-euler' (default, exact) or 'lagrange' (D qdd + C qd + g)\n"
          "      --rigid        dyn, id, fd, sim: leave out motor inertia and friction\n"
          "      --dt H         sim: RK4 step in s (default 0.001)\n"
          "      --time T       sim: duration in s (default 1), or --steps N\n"
@@ -350,6 +351,12 @@ static void parse_options(int argc, char **argv, options *o)
         FLAG("--deg", deg)
         FLAG("--all", all)
         FLAG("--christoffel", christoffel)
+        else if (IS("--method")) {
+            const char *v = opt_value(argc, argv, &i, name, eq);
+            if (!strcmp(v, "lagrange")) o->lagrange = 1;
+            else if (!strcmp(v, "newton-euler")) o->lagrange = 0;
+            else usage_error("--method must be 'newton-euler' or 'lagrange', not '%s'", v);
+        }
         FLAG("--rigid", rigid)
         FLAG("--unbuffered", unbuffered)
         FLAG("--keep-going", keep_going)
@@ -449,6 +456,7 @@ static void check_options(const options *o, const verb *v)
         usage_error("--grid, --samples, --range and --singular-only apply to scan only");
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
     if (o->christoffel && strcmp(n, "dyn")) usage_error("--christoffel applies to dyn only");
+    if (o->lagrange && strcmp(n, "id")) usage_error("--method applies to id only");
     int dyn = !strcmp(n, "dyn") || !strcmp(n, "id") || !strcmp(n, "fd") || !strcmp(n, "sim");
     if (o->rigid && !dyn) usage_error("--rigid applies to dyn, id, fd and sim only");
     if ((o->dt || o->time || o->steps || o->every || o->torque) && strcmp(n, "sim"))

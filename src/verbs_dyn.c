@@ -93,7 +93,8 @@ static int eval_id(ctx *c, const double *rec, dh_item *it)
     const dh_model *m = c->m;
     dynv *d = c->dyn;
     int n = m->nq;
-    dh_inverse(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v);
+    if (c->o->lagrange) dh_inverse_lagrange(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v);
+    else dh_inverse(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v);
     for (int k = 0; k < n; k++)
         if (!isfinite(d->v[k])) return fail(c, DH_DYN_NONFINITE);
     it[0] = (dh_item){ .key = "tau", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->v };

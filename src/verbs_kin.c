@@ -1,5 +1,6 @@
 /* verbs_kin.c - fk, jac, rank: one record of q in, one record of items out. */
 #include "cli.h"
+#include "ik.h"
 
 #include <stdio.h>
 
@@ -45,6 +46,14 @@ static int eval_rank(ctx *c, const double *q, dh_item *it)
     it[n++] = (dh_item){ .key = "lost", .kind = DH_ITEM_LIST, .rows = r->nlost, .cols = r->m, .v = r->lost };
     it[n++] = (dh_item){ .key = "null", .kind = DH_ITEM_LIST, .rows = r->nnull, .cols = c->m->nq, .v = r->null };
     it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
+    /* a six-joint arm names its singularity from the geometry of its axes (ik.h) */
+    int bits = r->singular ? DH_SING_OTHER : 0;
+    if (r->singular && task == DH_TASK_ALL && dh_sing_applies(c->m)) {
+        double meas[3];
+        dh_sing_measures(c->m, c->k, dh_arm_length(c->m), meas);
+        bits = dh_sing_class(meas, r->full - r->rank);
+    }
+    it[n++] = (dh_item){ .key = "singularity", .kind = DH_ITEM_STRING, .s = dh_sing_name(bits) };
     return n;
 }
 

@@ -107,6 +107,29 @@ check(f[:3] == ["5", "6", "1"], "rank plain: rank full singular first", r.stdout
 r = run(["rank", "robots/ur5.dh", "0.3", "-1.2", "1", "0.4", "0.2", "0.7", "--format", "json"])
 check(json.loads(r.stdout)["rank"] == 6, "UR5 regular configuration: rank 6")
 
+# the class of a six-joint arm's singularity: det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234)
+for q, want in [("0.3 -1.2 1 0.4 0 0.7", "wrist"), ("0.3 -1.2 0 0.4 0.5 0.7", "elbow"),
+                ("0.3 -1.2 1 0.4 0.5 0.7", "none")]:
+    o = json.loads(run(["rank", "robots/ur5.dh", *q.split(), "--format", "json"]).stdout)
+    check(o["singularity"] == want, f"rank names the UR5's singularity at q = ({q}): {want}", o["singularity"])
+# shoulder: solve a2 c2 + a3 c23 + d5 s234 = 0 for q2 at q3 = 1, q4 = 0.4
+a2, a3, d5 = -0.425, -0.39225, 0.09465
+f = lambda q2: a2 * math.cos(q2) + a3 * math.cos(q2 + 1) + d5 * math.sin(q2 + 1.4)
+lo, hi = 0.0, 3.0
+for _ in range(200):
+    mid = (lo + hi) / 2
+    lo, hi = (lo, mid) if f(lo) * f(mid) <= 0 else (mid, hi)
+o = json.loads(run(["rank", "robots/ur5.dh", "0.3", repr(lo), "1", "0.4", "0.5", "0.7", "--format", "json", "--tol", "1e-8"]).stdout)
+check(o["rank"] == 5 and o["singularity"] == "shoulder", "rank names the UR5's shoulder singularity", o)
+
+# id: the Lagrangian path (D qdd + C qd + g from numeric derivatives) agrees with newton-euler
+rec = "0.1 0.2 0.3 0.4 0.5 0.6 1 -2 0.5 3 -1 2 0.3 0.2 -0.1 1 2 -3\n-1 0.5 2 -0.3 1.1 3 0 0 0 0 0 0 0 0 0 0 0 0\n"
+for robot in ["ur5", "puma560", "arm6"]:
+    ne = [[float(x) for x in l.split()] for l in run(["id", f"robots/{robot}.dh"], rec).stdout.splitlines()]
+    la = [[float(x) for x in l.split()] for l in run(["id", f"robots/{robot}.dh", "--method", "lagrange"], rec).stdout.splitlines()]
+    err = max(abs(a - b) / max(1, max(abs(x) for x in r1)) for r1, r2 in zip(ne, la) for a, b in zip(r1, r2))
+    check(len(ne) == len(la) == 2 and err < 1e-9, f"id {robot}: --method lagrange = newton-euler (1e-9 rel, got {err:.1e})")
+
 # --keep-going: the bad line is reported, the good ones all come out
 r = run(["fk", "robots/planar2.dh", "--keep-going"], "0 0\nx\n0 0\n")
 check(r.returncode == 1 and len(r.stdout.splitlines()) == 2 and "<stdin>:2:" in r.stderr, "--keep-going")

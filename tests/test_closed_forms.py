@@ -25,7 +25,7 @@ TASK_NAMES = ['x', 'y', 'z', 'rx', 'ry', 'rz']
 KEYS = {
     'fk': {'T'},
     'jac': {'J'},
-    'rank': {'rank', 'full', 'singular', 'sigma', 'manipulability', 'condition', 'lost', 'null',
+    'rank': {'rank', 'full', 'singular', 'sigma', 'manipulability', 'condition', 'lost', 'null', 'singularity',
              'task'},
     'dyn': {'D', 'C', 'g', 'christoffel'},
     'id': {'tau'},

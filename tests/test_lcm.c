@@ -483,6 +483,7 @@ static void test_items_kin(void **st)
         assert_int_equal(m.nnull, nu->rows);
         assert_same_rows(m.nullspace, nu->v, nu->rows, nu->cols, "null");
         assert_string_equal(m.task, item(it, n, "task")->s);
+        assert_string_equal(m.singularity, item(it, n, "singularity")->s);
         if (c != 1) { assert_int_equal(m.singular, 1); assert_int_equal(m.nlost, 1); assert_int_equal(m.nnull, 1); }
         dhsolve_jacobian_t_decode_cleanup(&m);
     }
