@@ -7,7 +7,13 @@
 #include <string.h>
 
 static long nalloc;
-#ifndef __SANITIZE_ADDRESS__   /* the sanitizer owns malloc there */
+#ifdef __SANITIZE_ADDRESS__
+/* the sanitizer owns malloc: count through its hooks instead */
+int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void *, size_t),
+                                              void (*)(const volatile void *));
+static void on_malloc(const volatile void *p, size_t n) { (void)p; (void)n; nalloc++; }
+static void on_free(const volatile void *p) { (void)p; }
+#else
 extern void *__libc_malloc(size_t);
 extern void *__libc_calloc(size_t, size_t);
 extern void *__libc_realloc(void *, size_t);
@@ -53,7 +59,7 @@ static void test_no_allocation_per_call(void **state)
 {
     (void)state;
 #ifdef __SANITIZE_ADDRESS__
-    skip();
+    __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
 #endif
     static double J[6 * 128], sigma[6], U[36], V[128 * 128], D[128 * 128], b[128], x[128];
     unsigned long long seed = 7;
