@@ -25,16 +25,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from dhcsv import columns, read_csv  # noqa: E402
+
 CLASSES = [(1, "wrist", "tab:orange"), (2, "elbow", "tab:red"), (4, "shoulder", "tab:cyan")]
 UR5 = dict(a2=-0.425, a3=-0.39225, d5=0.09465)
-
-
-def read_csv(f):
-    header = f.readline().strip().split(",")
-    data = np.loadtxt(f, delimiter=",", ndmin=2)
-    if data.shape[0] == 0:
-        sys.exit("plot_manipulability: no samples on the input")
-    return {name: data[:, i] for i, name in enumerate(header)}
 
 
 def main():
@@ -44,7 +38,7 @@ def main():
     ap.add_argument("--title", default=None)
     ap.add_argument("--no-ur5", action="store_true", help="leave out the UR5 closed-form curves")
     a = ap.parse_args()
-    cols = read_csv(open(a.file) if a.file else sys.stdin)
+    cols = columns(*read_csv(open(a.file) if a.file else sys.stdin, "plot_manipulability"))
     qnames = sorted((k for k in cols if k[0] == "q" and k[1:].isdigit()), key=lambda k: int(k[1:]))
     vary = [k for k in qnames if np.ptp(cols[k]) > 0]
     if len(vary) != 2:

@@ -23,13 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def read_csv(f):
-    header = f.readline().strip().split(",")
-    data = np.loadtxt(f, delimiter=",", ndmin=2)
-    if data.shape[0] == 0:
-        sys.exit("plot_trajectory: no steps on the input")
-    return header, data
+from dhcsv import read_csv  # noqa: E402
 
 
 def dhsolve():
@@ -55,7 +49,7 @@ def main():
     ap.add_argument("--robot", help="robot file: add the tool path (dhsolve fk)")
     ap.add_argument("--title", default=None)
     a = ap.parse_args()
-    header, d = read_csv(open(a.file) if a.file else sys.stdin)
+    header, d = read_csv(open(a.file) if a.file else sys.stdin, "plot_trajectory", "steps")
     col = {h: i for i, h in enumerate(header)}
     t = d[:, col["t"]]
     qn = sorted((h for h in header if h[0] == "q" and h[1:].isdigit()), key=lambda h: int(h[1:]))

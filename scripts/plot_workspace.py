@@ -19,13 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-
-def read_csv(f):
-    header = f.readline().strip().split(",")
-    data = np.loadtxt(f, delimiter=",", ndmin=2)
-    if data.shape[0] == 0:
-        sys.exit("plot_workspace: no samples on the input")
-    return {name: data[:, i] for i, name in enumerate(header)}
+from dhcsv import columns, read_csv  # noqa: E402
 
 
 def main():
@@ -34,7 +28,7 @@ def main():
     ap.add_argument("-o", "--output", default="workspace.png")
     ap.add_argument("--title", default="workspace")
     a = ap.parse_args()
-    c = read_csv(open(a.file) if a.file else sys.stdin)
+    c = columns(*read_csv(open(a.file) if a.file else sys.stdin, "plot_workspace"))
     x, y, z, m = c["p1"], c["p2"], c["p3"], c["manipulability"]
     sing = c["class"].astype(int) != 0
     r = np.hypot(x, y)
