@@ -309,6 +309,21 @@ static inline void cross3_add(const double *a, const double *b, double *restrict
     o[2] += a[0] * b[1] - a[1] * b[0];
 }
 
+/* the twist of joint j seen at the point X for a unit joint rate: (axis, velocity of X);
+ * a prismatic joint only translates */
+static inline void joint_twist(const dh_dyn *w, int j, const double X[3], double t[6])
+{
+    const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
+    if (w->jpri[j]) {
+        t[0] = t[1] = t[2] = 0;
+        memcpy(t + 3, z, 3 * sizeof(double));
+    } else {
+        double r[3] = { X[0] - P[0], X[1] - P[1], X[2] - P[2] };
+        memcpy(t, z, 3 * sizeof(double));
+        cross3(z, r, t + 3);
+    }
+}
+
 /* y = S x for a symmetric S stored xx yy zz xy xz yz */
 static inline void symv(const double *S, const double *x, double *restrict y)
 {
@@ -373,18 +388,7 @@ static void link_data(const dh_model *m, const double *q, dh_dyn *w, int inertia
         }
         if (M > 0) { O[0] = s0 / M; O[1] = s1 / M; O[2] = s2 / M; }
         else memcpy(O, w->jp + 3 * j1, 3 * sizeof(double));
-        for (int j = j1; j < j2; j++) {
-            const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
-            double *t = w->tw + 6 * j;
-            if (w->jpri[j]) {
-                t[0] = t[1] = t[2] = 0;
-                memcpy(t + 3, z, 3 * sizeof(double));
-            } else {
-                double r[3] = { P[0] - O[0], P[1] - O[1], P[2] - O[2] };
-                memcpy(t, z, 3 * sizeof(double));
-                cross3(r, z, t + 3);
-            }
-        }
+        for (int j = j1; j < j2; j++) joint_twist(w, j, O, w->tw + 6 * j);
     }
 }
 
@@ -610,18 +614,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
     int pri = w->jpri[j];
     double hs = pri ? slide_step(m, w, j) : w->h;
     /* twists of the earlier joints at P: (axis, velocity of the point P) */
-    for (int i = j1; i < j; i++) {
-        double *S = w->S + 6 * i;
-        const double *zi = w->jz + 3 * i, *Pi = w->jp + 3 * i;
-        if (w->jpri[i]) {
-            S[0] = S[1] = S[2] = 0;
-            memcpy(S + 3, zi, 3 * sizeof(double));
-        } else {
-            double r[3] = { P[0] - Pi[0], P[1] - Pi[1], P[2] - Pi[2] };
-            memcpy(S, zi, 3 * sizeof(double));
-            cross3(zi, r, S + 3);
-        }
-    }
+    for (int i = j1; i < j; i++) joint_twist(w, i, P, w->S + 6 * i);
     /* joints l >= j: their momentum F_l (about P) moves with the links; the sample is F_l
      * turned (slid) */
     const double *O = w->O + 3 * c;
