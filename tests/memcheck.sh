@@ -7,5 +7,5 @@ bin=${MEMCHECK_BIN:-./dhsolve}
 # with standard output closed valgrind's own files would take its descriptor: run plain
 [ -e /proc/$$/fd/1 ] || exec "$bin" "$@"
 exec valgrind -q --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite \
-    --suppressions="$(dirname "$0")/memcheck.supp" \
+    --suppressions="${MEMCHECK_SUPP:-$(dirname "$0")/memcheck.supp}" \
     --log-file="${MEMCHECK_DIR:-/tmp}/vg.%p" "$bin" "$@"

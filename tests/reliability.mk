@@ -46,13 +46,14 @@ fuzz: $(FUZZ_BIN)
 	@tests/fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_BUILD) $(FUZZ_BIN)
 
 # valgrind over the tests that run the binary: every dhsolve they start runs under memcheck
-# (tests/memcheck.sh, a private copy of ./dhsolve); a report in build/memcheck fails the pass
+# (tests/memcheck.sh, a private copy of ./dhsolve, tests/memcheck.supp for the libraries'
+# leaks); a report in build/memcheck fails the pass
 MEMCHECK_DIR := build/memcheck
-memcheck: dhsolve pydeps
+memcheck: dhsolve $(TEST_BIN) pydeps
 	@rm -rf $(MEMCHECK_DIR) && mkdir -p $(MEMCHECK_DIR) && cp dhsolve $(MEMCHECK_DIR)/dhsolve
 	@for t in tests/test_*.sh tests/test_*.py; do \
 	  case $$t in *.py) run=.venv/bin/python ;; *) run=sh ;; esac; \
-	  REPLAY_CORPUS_MAX=40 DHSOLVE=$(CURDIR)/tests/memcheck.sh MEMCHECK_BIN=$(CURDIR)/$(MEMCHECK_DIR)/dhsolve MEMCHECK_DIR=$(CURDIR)/$(MEMCHECK_DIR) \
+	  REPLAY_CORPUS_MAX=40 MEMCHECK_SUPP=$(CURDIR)/tests/memcheck.supp DHSOLVE=$(CURDIR)/tests/memcheck.sh MEMCHECK_BIN=$(CURDIR)/$(MEMCHECK_DIR)/dhsolve MEMCHECK_DIR=$(CURDIR)/$(MEMCHECK_DIR) \
 	    $$run $$t > $(MEMCHECK_DIR)/$$(basename $$t).tap 2>&1; \
 	  printf '%-36s %4d passed, %d failed\n' $$t $$(grep -c '^ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap) \
 	    $$(grep -c '^not ok ' $(MEMCHECK_DIR)/$$(basename $$t).tap); \
