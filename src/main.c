@@ -709,7 +709,9 @@ int main(int argc, char **argv)
     if (v->run) {
         status = v->run(&c);
         if (status == EXIT_USAGE && errno) write_failed();
-        if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
+        /* a failed record says where it was (<stdin>:LINE), as in the stream loop */
+        if (status == EXIT_RECORD) record_msg("%s\n", c.err);
+        else if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
     } else if (o.nvalues) {
         /* one record from the command line */
         /* the values joined by spaces; sized to fit, never cut (a cut number reads as another) */

@@ -134,6 +134,11 @@ for robot in ["ur5", "puma560", "arm6"]:
 r = run(["fk", "robots/planar2.dh", "--keep-going"], "0 0\nx\n0 0\n")
 check(r.returncode == 1 and len(r.stdout.splitlines()) == 2 and "<stdin>:2:" in r.stderr, "--keep-going")
 
+# a run verb's bad record names its line as the stream does, after the records before it
+r = run(["sim", "robots/planar2.dh", "--torque", "-", "--steps", "5"], "0 0 0 0\n1 2\nx\n")
+check(r.returncode == 1 and r.stderr == "<stdin>:3: not a number or a configuration of planar2: 'x'\n"
+      and len(r.stdout.splitlines()) == 2, "sim: a bad torque record is <stdin>:LINE, exit 1", r.stderr)
+
 # install puts binary, man pages and robots in place; a bare robot name finds them
 with tempfile.TemporaryDirectory() as d:
     p = subprocess.run(["make", "-s", "install", f"DESTDIR={d}", "PREFIX=/usr"], cwd=ROOT,
