@@ -714,17 +714,9 @@ int main(int argc, char **argv)
         else if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
     } else if (o.nvalues) {
         /* one record from the command line */
-        /* the values joined by spaces; sized to fit, never cut (a cut number reads as another) */
-        size_t len = 0, size = 1;
-        for (int i = 0; i < o.nvalues; i++) size += strlen(o.values[i]) + 1;
-        char *line = malloc(size);
+        size_t len;
+        char *line = dh_join_values(o.values, o.nvalues, &len);
         if (!line) die(EXIT_USAGE, "out of memory");
-        for (int i = 0; i < o.nvalues; i++) {
-            if (i) line[len++] = ' ';
-            size_t k = strlen(o.values[i]);
-            memcpy(line + len, o.values[i], k);
-            len += k;
-        }
         int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
         free(line);
         /* the same form as every message about this record: "command line: msg" */

@@ -134,3 +134,20 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
     }
     return n;
 }
+
+char *dh_join_values(char *const *values, int n, size_t *len)
+{
+    size_t size = 1, k = 0;
+    for (int i = 0; i < n; i++) size += strlen(values[i]) + 1;
+    char *line = malloc(size);
+    if (!line) return NULL;
+    for (int i = 0; i < n; i++) {
+        size_t l = strlen(values[i]);
+        if (i) line[k++] = ' ';
+        memcpy(line + k, values[i], l);
+        k += l;
+    }
+    line[k] = 0;
+    *len = k;
+    return line;
+}

@@ -33,4 +33,8 @@ int dh_read_line(dh_reader *r, const char **line, size_t *len);
 int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, int max,
                     const unsigned char *deg_mask, int *blank, char *msg, size_t msgsize);
 
+/* the command-line values joined by spaces into one record line, sized to fit (a cut
+ * number would read as another); *len its length.  allocates; NULL when out of memory */
+char *dh_join_values(char *const *values, int n, size_t *len);
+
 #endif

@@ -157,16 +157,9 @@ static int run_sim(ctx *c)
     memset(tau, 0, sizeof(double) * n);
 
     if (o->nvalues) {
-        /* the values joined by spaces, sized to fit (a cut number would read as another) */
-        size_t len = 0, size = 1;
-        for (int i = 0; i < o->nvalues; i++) size += strlen(o->values[i]) + 1;
-        char *line = malloc(size);
+        size_t len;
+        char *line = dh_join_values(o->values, o->nvalues, &len);
         if (!line) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_USAGE; }
-        for (int i = 0; i < o->nvalues; i++) {
-            if (i) line[len++] = ' ';
-            memcpy(line + len, o->values[i], strlen(o->values[i]));
-            len += strlen(o->values[i]);
-        }
         int bad = sim_parse(c, line, len, q, 2 * n, 2, "command line", &blank);
         free(line);
         if (bad || blank) {

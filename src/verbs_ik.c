@@ -202,18 +202,14 @@ static int setup_scan(ctx *c)
     int n = m->nq, have_base = o->nvalues > 0;
     if (have_base) {
         /* the values: one configuration, the centre of the scan */
-        char line[4096];
-        size_t len = 0;
-        line[0] = 0;
-        for (int i = 0; i < o->nvalues; i++) {
-            int k = snprintf(line + len, sizeof line - len, "%s%s", i ? " " : "", o->values[i]);
-            if (k < 0 || (size_t)k >= sizeof line - len) { snprintf(c->err, sizeof c->err, "too many values"); return 1; }
-            len += (size_t)k;
-        }
+        size_t len;
+        char *line = dh_join_values(o->values, o->nvalues, &len);
+        if (!line) { snprintf(c->err, sizeof c->err, "out of memory"); return 1; }
         unsigned char deg[DH_MAX_Q];
         for (int i = 0; i < n; i++) deg[i] = (unsigned char)(o->deg && m->q_revolute[i]);
         char msg[200];
         int blank, got = dh_parse_record(m, line, len, w->base, n, deg, &blank, msg, sizeof msg);
+        free(line);
         if (got < 0) { snprintf(c->err, sizeof c->err, "%s", msg); return 1; }
         if (got != n) { snprintf(c->err, sizeof c->err, "expected %d values (a configuration), got %d", n, got); return 1; }
     }

@@ -139,6 +139,16 @@ r = run(["sim", "robots/planar2.dh", "--torque", "-", "--steps", "5"], "0 0 0 0\
 check(r.returncode == 1 and r.stderr == "<stdin>:3: not a number or a configuration of planar2: 'x'\n"
       and len(r.stdout.splitlines()) == 2, "sim: a bad torque record is <stdin>:LINE, exit 1", r.stderr)
 
+# command-line values are never cut, whatever their length (fk, sim and scan share the join)
+z = "0." + "0" * 5000
+for args in (["fk", "robots/planar2.dh"], ["sim", "robots/planar2.dh", "--steps", "2"],
+             ["scan", "robots/planar2.dh", "--range", "q1=0:1", "--grid", "2"]):
+    nv = 4 if args[0] == "sim" else 2
+    long = run(args + [z] + ["0.5"] * (nv - 1))
+    short = run(args + ["0"] + ["0.5"] * (nv - 1))
+    check(long.returncode == 0 and long.stdout == short.stdout and long.stdout != "",
+          f"{args[0]}: a 5000-character value on the command line reads whole", long.stderr)
+
 # install puts binary, man pages and robots in place; a bare robot name finds them
 with tempfile.TemporaryDirectory() as d:
     p = subprocess.run(["make", "-s", "install", f"DESTDIR={d}", "PREFIX=/usr"], cwd=ROOT,
