@@ -15,10 +15,7 @@ D=${DHSOLVE:-./dhsolve}
 B=tests/bad
 T=$(mktemp -d "${TMPDIR:-/tmp}/dhbad.XXXXXX")
 trap 'rm -rf "$T"' EXIT
-n=0
-failed=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-not_ok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; shift; for l in "$@"; do echo "#   $l"; done; }
+. "$(dirname "$0")/tap.sh"
 
 # ---- inputs too big or too odd to commit ----
 H='format 1

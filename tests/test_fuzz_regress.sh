@@ -11,9 +11,7 @@
 D=${DHSOLVE:-./dhsolve}
 T=$(mktemp -d "${TMPDIR:-/tmp}/dhfuzz.XXXXXX")
 trap 'rm -rf "$T"' EXIT
-n=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-not_ok() { n=$((n + 1)); echo "not ok $n - $1"; shift; for l in "$@"; do echo "#   $l"; done; }
+. "$(dirname "$0")/tap.sh"
 
 # prints nothing when FILE keeps the contract, else why not
 robotfile() {

@@ -13,10 +13,7 @@
 D=${DHSOLVE:-./dhsolve}
 T=$(mktemp -d "${TMPDIR:-/tmp}/dhik.XXXXXX")
 trap 'rm -rf "$T"' EXIT
-n=0
-ok() { n=$((n + 1)); printf 'ok %d - %s\n' "$n" "$1"; }
-not_ok() { n=$((n + 1)); printf 'not ok %d - %s\n' "$n" "$1"; shift; for l in "$@"; do printf '#   %s\n' "$l"; done; }
-check() { if [ "$1" = "$2" ]; then ok "$3"; else not_ok "$3" "want: $2" "got:  $1"; fi; }
+. "$(dirname "$0")/tap.sh"
 
 # ---- round trips ----
 for R in robots/*.dh; do

@@ -10,10 +10,7 @@ D=${DHSOLVE:-./dhsolve}
 U=robots/ur5.dh
 T=$(mktemp -d "${TMPDIR:-/tmp}/dhscan.XXXXXX")
 trap 'rm -rf "$T"' EXIT
-n=0
-ok() { n=$((n + 1)); printf 'ok %d - %s\n' "$n" "$1"; }
-not_ok() { n=$((n + 1)); printf 'not ok %d - %s\n' "$n" "$1"; shift; for l in "$@"; do printf '#   %s\n' "$l"; done; }
-check() { if [ "$1" = "$2" ]; then ok "$3"; else not_ok "$3" "want: $2" "got:  $1"; fi; }
+. "$(dirname "$0")/tap.sh"
 # the factors of a plain scan line of the UR5, and the class bits: one line per sample
 FACTORS='function abs(x) { return x < 0 ? -x : x }
 { s5 = abs(sin($5)); s3 = abs(sin($3)); sh = abs(-0.425 * cos($2) - 0.39225 * cos($2 + $3) + 0.09465 * sin($2 + $3 + $4))
