@@ -5,20 +5,26 @@
 #define DH_CLI_H
 
 #include "kin.h"
+#include "lcmio.h"
 #include "model.h"
 #include "out.h"
 #include "rank.h"
 
-/* exit status, as dhsolve(1) documents it */
-enum { EXIT_RECORD = 1, EXIT_USAGE = 2, EXIT_ROBOT = 3 };
+/* exit status, as dhsolve(1) documents it.  a usage error and a system error (a failed
+ * write, LCM, out of memory) share 2, but each call site says which it means (jq's
+ * JQ_ERROR_SYSTEM); a stop by SIGINT or SIGTERM is 128 + the signal, as a shell reports it */
+enum { EXIT_OK = 0, EXIT_RECORD = 1, EXIT_USAGE = 2, EXIT_SYSTEM = 2, EXIT_ROBOT = 3, EXIT_SIGNAL = 128 };
 
 enum { LIMITS_WARN, LIMITS_ERROR, LIMITS_IGNORE };
 enum { POSE_MATRIX, POSE_QUAT, POSE_POSITION };    /* ik --pose */
+/* values of an ik target in each --pose form */
+static inline int pose_values(int pose) { return pose == POSE_QUAT ? 7 : pose == POSE_POSITION ? 3 : 16; }
 
 typedef struct {
     const char *verb, *robot;
     int format;             /* -1 until chosen */
     int deg, all, tool_axes, christoffel, rigid, unbuffered, keep_going, limits;
+    int echo;               /* the input record before the answer */
     int lagrange;           /* id: tau by the Lagrangian path instead of newton-euler */
     double tol;
     double dt, time;        /* sim: step and duration (0 = default) */
@@ -51,20 +57,58 @@ typedef struct ctx ctx;
 typedef int (*verb_fn)(ctx *c, const double *rec, dh_item *items);
 /* allocates what the verb needs in ctx once per stream; nonzero with ctx.err on failure */
 typedef int (*verb_setup_fn)(ctx *c);
-/* a verb that makes its own records (sim, scan): emits each through ctx.emit;
- * returns 0, or an exit status with ctx.err set */
+/* a verb that makes its own records (info, sim, scan): emits each through ctx.emit;
+ * returns 0, or an exit status with ctx.err saying why (never errno) */
 typedef int (*verb_run_fn)(ctx *c);
 
 #define DH_MAX_ITEMS 16
 
+/* the options beyond the common ones (--format, --deg, --limits, --keep-going,
+ * --unbuffered) that apply to a verb: its row's opts bits; main.c's option table names
+ * the bit of each option, so "--frame applies to jac and rank only" comes from the rows */
+enum {
+    OPT_VALUES = 1 << 0,        /* joint values on the command line or stdin */
+    OPT_ALL = 1 << 1,           /* --all */
+    OPT_FRAME = 1 << 2,         /* --frame */
+    OPT_TASK = 1 << 3,          /* --task */
+    OPT_TOL = 1 << 4,           /* --tol */
+    OPT_IK = 1 << 5,            /* --pose --residual --iterations --restarts */
+    OPT_SEED = 1 << 6,          /* --seed */
+    OPT_SCAN = 1 << 7,          /* --grid --samples --range --singular-only */
+    OPT_CHRISTOFFEL = 1 << 8,   /* --christoffel */
+    OPT_METHOD = 1 << 9,        /* --method */
+    OPT_RIGID = 1 << 10,        /* --rigid */
+    OPT_SIM = 1 << 11,          /* --dt --time --steps --every --torque */
+    OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
+    OPT_SERVE = 1 << 13,        /* --listen --count */
+    OPT_ECHO = 1 << 14,         /* --echo */
+};
+
+/* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
+ * revolute entries of the first deg_groups groups */
+#define LEAD_POSE (-1)          /* lead: the values of --pose's form (16, 7 or 3) */
+
 typedef struct {
     const char *name;
     int groups;             /* n-vectors per record: q | q qd | q qd qdd */
-    verb_fn eval;           /* one output record per input record; NULL for info and run verbs */
+    verb_fn eval;           /* one output record per input record; NULL for run verbs */
     verb_setup_fn setup;    /* may be NULL */
     verb_run_fn run;        /* may be NULL */
     const char *summary;
+    /* what main.c decides from the row */
+    unsigned opts;          /* OPT_* bits */
+    int lead;               /* values before the groups: 0, or LEAD_POSE */
+    int optional;           /* a record may stop after the lead (ik: without a seed q) */
+    int deg_groups;         /* groups --deg converts (fd: q qd, not tau) */
+    const char *in[3];      /* names of the groups (--echo: csv columns q1.., json "in") */
+    const char *deg_out[3]; /* keys of the output items that are joint values (--deg) */
+    int lcm_type;           /* enum dhl_type of its records on LCM */
+    int warnings;           /* print the robot file's warnings (info) */
 } verb;
+
+struct dh_ws_dyn;           /* verbs_dyn.c */
+struct dh_ws_ik;            /* verbs_ik.c */
+struct dh_ws_scan;          /* verbs_scan.c */
 
 struct ctx {
     const dh_model *m;
@@ -75,16 +119,19 @@ struct ctx {
     double *T;              /* (16 x (nlink + 1)) */
     char task_name[24];
     char err[256];          /* why a record failed */
-    void *dyn;              /* dh_dyn workspace of the dynamics verbs */
-    void *lcm;              /* LCM publisher, when --lcm */
-    void *ext;              /* workspace of other verb modules */
-    /* write one output record (run verbs); nonzero on failure, with errno set */
-    int (*emit)(ctx *c, const dh_item *items, int n);
-    void *emit_state;
-    /* records that are not groups of nq values (ik: a pose, then optionally a seed q):
-     * setup sets rec_min and rec_max values per record, and rec_q where a q starts (for
-     * --deg); eval finds the count of the current record in nvals */
-    int rec_min, rec_max, rec_q, nvals;
+    /* the verbs' workspaces (each freed by its teardown) */
+    struct dh_ws_dyn *dyn;
+    struct dh_ws_ik *ik;
+    struct dh_ws_scan *scan;
+    dhl *lcm;               /* LCM publisher, when --lcm */
+    dh_out *out;            /* stdout */
+    /* write one output record (run verbs); where names it in a message ("t = 0.5",
+     * "sample 3").  returns 0, or an exit status with err set: EXIT_RECORD for a
+     * non-finite number, EXIT_SYSTEM for a failed write or publish, EXIT_SIGNAL + the
+     * signal when SIGINT or SIGTERM asked to stop (the record was written) */
+    int (*emit)(ctx *c, const dh_item *items, int n, const char *where);
+    /* count of values in the current record (ik: with or without a seed) */
+    int nvals;
     /* set by eval: the record was output but counts as failed (ik: target not reached);
      * err says why; the stream goes on, and the exit status is 1 at the end (soft_failed) */
     int soft_fail, soft_failed;

@@ -338,19 +338,6 @@ static int encode_joint_state(dhl *l, const dh_item *it, int n, const void **dat
     return encode_state_msg(l, &m, data);
 }
 
-/* numbers of an item in plain order (LIST included), as src/out.c lays them out */
-static int item_count(const dh_item *it)
-{
-    switch (it->kind) {
-    case DH_ITEM_MATRIX: case DH_ITEM_LIST: return it->rows * it->cols;
-    case DH_ITEM_VECTOR: return it->cols;
-    case DH_ITEM_MATRICES: return it->rows * 16;
-    case DH_ITEM_CUBE: return it->rows * it->rows * it->rows;
-    case DH_ITEM_NUMBER: case DH_ITEM_INT: case DH_ITEM_BOOL: return 1;
-    default: return 0;
-    }
-}
-
 static int encode_record(dhl *l, const dh_item *it, int n, const void **data)
 {
     if (n > l->nrec_items) {
@@ -374,7 +361,7 @@ static int encode_record(dhl *l, const dh_item *it, int n, const void **data)
         d->kind = (int8_t)s->kind;
         d->rows = s->rows;
         d->cols = s->cols;
-        d->nv = item_count(s);
+        d->nv = (int32_t)dh_item_size(s);
         d->s = (char *)(s->kind == DH_ITEM_STRING && s->s ? s->s : "");
         if (s->kind == DH_ITEM_NUMBER) { l->scalars[i] = s->x; d->v = &l->scalars[i]; }
         else if (s->kind == DH_ITEM_INT || s->kind == DH_ITEM_BOOL) { l->scalars[i] = (double)s->i; d->v = &l->scalars[i]; }
@@ -385,8 +372,13 @@ static int encode_record(dhl *l, const dh_item *it, int n, const void **data)
 
 int dhl_encode(dhl *l, const dh_item *items, int n, const void **data)
 {
+    return dhl_encode_as(l, dhl_type_of(l, items, n), items, n, data);
+}
+
+int dhl_encode_as(dhl *l, int type, const dh_item *items, int n, const void **data)
+{
     if (reserve_pool(l, items, n)) return -1;
-    switch (dhl_type_of(l, items, n)) {
+    switch (type) {
     case DHL_POSE: return encode_pose(l, items, n, data);
     case DHL_JACOBIAN: return encode_jacobian(l, items, n, data);
     case DHL_DYNAMICS: return encode_dynamics(l, items, n, data);
@@ -413,8 +405,13 @@ static void pace(dhl *l)
 
 int dhl_publish(dhl *l, const dh_item *items, int n)
 {
+    return dhl_publish_as(l, dhl_type_of(l, items, n), items, n);
+}
+
+int dhl_publish_as(dhl *l, int type, const dh_item *items, int n)
+{
     const void *data;
-    int len = dhl_encode(l, items, n, &data);
+    int len = dhl_encode_as(l, type, items, n, &data);
     if (len < 0) return -1;
     pace(l);
     if (lcm_publish(l->lc, l->channel, data, (unsigned)len) != 0) {

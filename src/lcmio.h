@@ -41,13 +41,17 @@ int dhl_publisher(dhl *l, const char *channel, const char *robot, int nq, const 
 /* from now on records carry this utime and seq (serve: the request's); without it a
  * record carries the current time and seq 0, 1, 2, ... */
 void dhl_stamp(dhl *l, int64_t utime, int64_t seq);
-/* the message type that items map to (the same for every record of a verb) */
+/* the message type that items map to, guessed from their keys (for tests and tools:
+ * dhsolve itself publishes a verb's records as the type its verb row names) */
 int dhl_type_of(const dhl *l, const dh_item *items, int n);
 const char *dhl_type_name(int type);
 /* encode one record into the internal buffer: returns its length and sets *data, or -1 */
 int dhl_encode(dhl *l, const dh_item *items, int n, const void **data);
+/* the same as the message type (enum dhl_type) the caller names */
+int dhl_encode_as(dhl *l, int type, const dh_item *items, int n, const void **data);
 /* encode and publish one record, paced by rate; 0, or -1 with dhl_error set */
 int dhl_publish(dhl *l, const dh_item *items, int n);
+int dhl_publish_as(dhl *l, int type, const dh_item *items, int n);
 long dhl_published(const dhl *l);
 
 /* ---- receiving joint states (serve) ---- */

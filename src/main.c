@@ -1,5 +1,5 @@
-/* main.c - the command line: options, verbs, the streaming loop.  the only file that
- * prints diagnostics or exits. */
+/* main.c - the command line: options, verbs, the stream.  the only file that prints
+ * diagnostics or exits. */
 #include "kin.h"
 #include "lcmio.h"
 #include "model.h"
@@ -9,12 +9,16 @@
 #include "records.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/select.h>
 #include <unistd.h>
 
 #ifndef DHSOLVE_VERSION
@@ -50,198 +54,29 @@ static void usage_error(const char *fmt, ...)
     exit(EXIT_USAGE);
 }
 
+static void write_failed(void)
+{
+    die(EXIT_SYSTEM, "write error: %s", strerror(errno));
+}
+
 static const verb *const verbs[] = {
     &verb_info, &verb_fk, &verb_jac, &verb_rank,
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
 };
+#define NVERBS (sizeof verbs / sizeof verbs[0])
 
 static const verb *find_verb(const char *name)
 {
-    for (size_t i = 0; i < sizeof verbs / sizeof verbs[0]; i++)
+    for (size_t i = 0; i < NVERBS; i++)
         if (strcmp(verbs[i]->name, name) == 0) return verbs[i];
     return NULL;
 }
 
-/* ---- info ---- */
-
-static void fmt_num(double x, char *b) { dhio_format(x, b); }
-
-/* the joint expression of a link as the file would write it, constants in file units */
-static void link_expr(const dh_model *m, int i, double c0, double unit, char *out, size_t size)
-{
-    size_t n = 0;
-    out[0] = 0;
-    for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
-        double a = m->term_coef[t];
-        char b[40];
-        const char *sign = a < 0 ? (n ? " - " : "-") : (n ? " + " : "");
-        double aa = fabs(a);
-        if (aa == 1) snprintf(out + n, size - n, "%sq%d", sign, m->term_q[t] + 1);
-        else { fmt_num(aa, b); snprintf(out + n, size - n, "%s%s*q%d", sign, b, m->term_q[t] + 1); }
-        n = strlen(out);
-    }
-    double c = c0 / unit;
-    if (c != 0 || n == 0) {
-        char b[40];
-        fmt_num(fabs(c), b);
-        if (n) snprintf(out + n, size - n, " %s %s", c < 0 ? "-" : "+", b);
-        else snprintf(out + n, size - n, "%s%s", c < 0 ? "-" : "", b);
-    }
-}
-
-static void print_info_text(const dh_model *m, FILE *f)
-{
-    static const char *type_name[3] = { "fixed", "revolute", "prismatic" };
-    double u = m->angles_deg ? M_PI / 180 : 1;
-    char b[64], task[24];
-    fprintf(f, "robot       %s\n", m->name);
-    fprintf(f, "convention  %s\n", m->convention == DH_STANDARD ? "standard" : "modified");
-    fprintf(f, "angles      %s\n", m->angles_deg ? "deg" : "rad");
-    fprintf(f, "coordinates %d\n", m->nq);
-    fprintf(f, "links       %d\n", m->nlink);
-    fprintf(f, "gravity    ");
-    for (int i = 0; i < 3; i++) { fmt_num(m->gravity[i], b); fprintf(f, " %s", b); }
-    fputc('\n', f);
-    dh_task_name(m->task, task);
-    fprintf(f, "task        %s\n", task);
-    fprintf(f, "tool        %s (end of chain %s)\n", m->tool_name, m->chain_name[m->tool_chain]);
-    fprintf(f, "dynamics    %s\n", m->has_dynamics ? (m->has_drive_data ? "bodies and drives" : "bodies") : "none");
-    fprintf(f, "\n%-5s %-6s %-9s %-16s %-12s %-10s %-16s\n", "link", "chain", "type", "d", "a", "alpha", "theta");
-    for (int i = 0; i < m->nlink; i++) {
-        char d[128], th[128], a[40], al[40];
-        link_expr(m, i, m->link_d0[i], 1, d, sizeof d);
-        link_expr(m, i, m->link_theta0[i], u, th, sizeof th);
-        if (m->link_type[i] != DH_PRISMATIC) { fmt_num(m->link_d0[i], d); }
-        if (m->link_type[i] != DH_REVOLUTE) { fmt_num(m->link_theta0[i] / u, th); }
-        fmt_num(m->link_a[i], a);
-        fmt_num(m->link_alpha[i] / u, al);
-        fprintf(f, "%-5d %-6s %-9s %-16s %-12s %-10s %-16s\n", i + 1, m->chain_name[m->link_chain[i]],
-                type_name[m->link_type[i]], d, a, al, th);
-    }
-    fprintf(f, "\n%-5s %-9s %-12s %-12s\n", "coord", "type", "lo", "hi");
-    for (int q = 0; q < m->nq; q++) {
-        double uq = m->q_revolute[q] ? u : 1;
-        char lo[40] = "-", hi[40] = "-";
-        if (m->has_limit[q]) { fmt_num(m->q_lo[q] / uq, lo); fmt_num(m->q_hi[q] / uq, hi); }
-        fprintf(f, "q%-4d %-9s %-12s %-12s\n", q + 1, m->q_revolute[q] ? "revolute" : "prismatic", lo, hi);
-    }
-    if (m->nconfig) fprintf(f, "\nconfigurations (%s)\n", m->angles_deg ? "deg, m" : "rad, m");
-    for (int c = 0; c < m->nconfig; c++) {
-        fprintf(f, "  %-10s", m->config_name[c]);
-        for (int q = 0; q < m->nq; q++) {
-            fmt_num(m->config_q[c * m->nq + q] / (m->q_revolute[q] ? u : 1), b);
-            fprintf(f, " %s", b);
-        }
-        fputc('\n', f);
-    }
-    if (m->has_dynamics) {
-        fprintf(f, "\n%-5s %-10s %-30s\n", "body", "mass", "com");
-        for (int i = 0; i < m->nlink; i++) {
-            if (!m->has_body[i]) continue;
-            fmt_num(m->mass[i], b);
-            fprintf(f, "%-5d %-10s", i + 1, b);
-            for (int k = 0; k < 3; k++) { fmt_num(m->com[3 * i + k], b); fprintf(f, " %s", b); }
-            fputc('\n', f);
-        }
-    }
-    const char *text[2] = { m->source, m->notes }, *head[2] = { "source", "notes" };
-    for (int t = 0; t < 2; t++) {
-        if (!text[t][0]) continue;
-        fprintf(f, "\n%s\n  ", head[t]);
-        for (const char *p = text[t]; *p; p++) {
-            fputc(*p, f);
-            if (*p == '\n') fputs("  ", f);
-        }
-        fputc('\n', f);
-    }
-}
-
-static void json_str(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
-        else if (c == '\n') fputs("\\n", f);
-        else if (c < 0x20) fprintf(f, "\\u%04x", c);
-        else fputc(c, f);
-    }
-    fputc('"', f);
-}
-
-static void json_num(FILE *f, double x)
-{
-    char b[40];
-    if (!isfinite(x)) { fputs("null", f); return; }
-    fmt_num(x, b);
-    fputs(b, f);
-}
-
-static void print_info_json(const dh_model *m, FILE *f)
-{
-    static const char *type_name[3] = { "fixed", "revolute", "prismatic" };
-    char task[24];
-    dh_task_name(m->task, task);
-    fputs("{\"robot\":", f); json_str(f, m->name);
-    fprintf(f, ",\"convention\":\"%s\",\"n\":%d,\"links\":[", m->convention == DH_STANDARD ? "standard" : "modified", m->nq);
-    for (int i = 0; i < m->nlink; i++) {
-        fprintf(f, "%s{\"chain\":", i ? "," : "");
-        json_str(f, m->chain_name[m->link_chain[i]]);
-        fprintf(f, ",\"type\":\"%s\",\"d\":", type_name[m->link_type[i]]);
-        json_num(f, m->link_d0[i]);
-        fputs(",\"a\":", f); json_num(f, m->link_a[i]);
-        fputs(",\"alpha\":", f); json_num(f, m->link_alpha[i]);
-        fputs(",\"theta\":", f); json_num(f, m->link_theta0[i]);
-        fputs(",\"coupling\":{", f);
-        for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
-            fprintf(f, "%s\"q%d\":", t > m->term_first[i] ? "," : "", m->term_q[t] + 1);
-            json_num(f, m->term_coef[t]);
-        }
-        fputs("}", f);
-        if (m->has_body[i]) {
-            fputs(",\"mass\":", f); json_num(f, m->mass[i]);
-            fputs(",\"com\":[", f);
-            for (int k = 0; k < 3; k++) { if (k) fputc(',', f); json_num(f, m->com[3 * i + k]); }
-            fputs("]", f);
-        }
-        fputs("}", f);
-    }
-    fputs("],\"chains\":[", f);
-    for (int c = 0; c < m->nchain; c++) {
-        fprintf(f, "%s{\"name\":", c ? "," : "");
-        json_str(f, m->chain_name[c]);
-        fprintf(f, ",\"first\":%d,\"last\":%d}", m->chain_first[c] + 1, m->chain_first[c + 1]);
-    }
-    fputs("],\"tool\":", f); json_str(f, m->tool_name);
-    fprintf(f, ",\"task\":\"%s\",\"gravity\":[", task);
-    for (int k = 0; k < 3; k++) { if (k) fputc(',', f); json_num(f, m->gravity[k]); }
-    fputs("],\"limits\":[", f);
-    for (int q = 0; q < m->nq; q++) {
-        if (q) fputc(',', f);
-        if (!m->has_limit[q]) { fputs("null", f); continue; }
-        fputc('[', f); json_num(f, m->q_lo[q]); fputc(',', f); json_num(f, m->q_hi[q]); fputc(']', f);
-    }
-    fputs("],\"configs\":{", f);
-    for (int c = 0; c < m->nconfig; c++) {
-        if (c) fputc(',', f);
-        json_str(f, m->config_name[c]);
-        fputs(":[", f);
-        for (int q = 0; q < m->nq; q++) { if (q) fputc(',', f); json_num(f, m->config_q[c * m->nq + q]); }
-        fputs("]", f);
-    }
-    fprintf(f, "},\"dynamics\":%s,\"drives\":%s,\"source\":", m->has_dynamics ? "true" : "false",
-            m->has_drive_data ? "true" : "false");
-    json_str(f, m->source);
-    fputs(",\"notes\":", f);
-    json_str(f, m->notes);
-    fputs("}\n", f);
-}
-
 /* ---- options ---- */
 
-static void help(void)
+static int help(void)
 {
     printf("usage: %s VERB ROBOT [VALUES...] [options]\n\n", prog);
     puts("Kinematics and dynamics of robot arms given by Denavit-Hartenberg tables.\n"
@@ -251,7 +86,7 @@ static void help(void)
         printf("  %-6s %s\n", verbs[i]->name, verbs[i]->summary);
     puts("\noptions:\n"
          "  -f, --format FMT   pretty, plain, csv or json (pretty on a terminal, else plain)\n"
-         "      --deg          revolute joint values (and rates) in degrees\n"
+         "      --deg          revolute joint values (and rates) in degrees, in and out\n"
          "      --all          fk: every link frame, then the tool\n"
          "      --frame F      jac, rank: 'base' (default) or 'tool' axes\n"
          "      --tol X        rank: relative singular value tolerance (default 1e-10)\n"
@@ -265,6 +100,7 @@ static void help(void)
          "      --every K      sim: print every K-th step (default 1)\n"
          "      --torque TAU   sim: torque held over the run ('1,0,...'), '-' one stdin record a step\n"
          "      --keep-going   report a bad record and go on (exit status 1 at the end)\n"
+         "      --echo         fk, jac, rank, dyn, id, fd: the input record before the answer\n"
          "      --pose FORM    ik: the target as matrix (fk's 16 numbers, default), quat\n"
          "                     (x y z qw qx qy qz) or position (x y z)\n"
          "      --residual X   ik: success when the pose error is at most X (default 1e-10)\n"
@@ -284,31 +120,162 @@ static void help(void)
          "      --count N      serve: stop after N requests\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
-         "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file.\n"
+         "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
+         "128+N stopped by signal N (130 SIGINT, 143 SIGTERM).\n"
          "See dhsolve(1) and dhsolve(5).");
+    return fflush(stdout);
 }
+
+/* how an option's value is read into its field */
+enum {
+    K_FLAG,         /* int = 1; no value */
+    K_CHOICE,       /* int = the index of the value in words ('|'-separated) */
+    K_POSITIVE,     /* double > 0, finite */
+    K_COUNT,        /* long > 0, whole (1e3 is a count) */
+    K_WHOLE,        /* integer in [min, max], digits only */
+    K_TOL,          /* double in (0, 1) */
+    K_STRING,       /* const char *, as given */
+    K_CHANNEL,      /* const char *, not empty */
+    K_TASK,         /* int, task rows */
+    K_RANGE,        /* appended to ranges */
+    K_LCM,          /* --lcm[=URL]: optional value (=URL, or a next argument with ://) */
+    K_HELP, K_VERSION
+};
+
+typedef struct {
+    const char *name, *alt;
+    int kind;
+    size_t off, size;       /* the field of options */
+    unsigned verbs;         /* the OPT_* bit of the verbs it applies to; 0: every verb */
+    const char *words;      /* K_CHOICE: the values, in the order of the field's enum */
+    const char *bad;        /* K_CHOICE: the message for another value */
+    long long min, max;     /* K_WHOLE */
+    const char *hint;       /* said after "does not apply" */
+} opt_spec;
+
+#define F(x) offsetof(options, x), sizeof(((options *)0)->x)
+static const opt_spec opt_table[] = {
+    { "--help", "-h", K_HELP, 0, 0, 0, NULL, NULL, 0, 0, NULL },
+    { "--version", NULL, K_VERSION, 0, 0, 0, NULL, NULL, 0, 0, NULL },
+    { "--format", "-f", K_CHOICE, F(format), 0, "pretty|plain|csv|json", "unknown format '%s' (pretty, plain, csv, json)", 0, 0, NULL },
+    { "--deg", NULL, K_FLAG, F(deg), 0, NULL, NULL, 0, 0, NULL },
+    { "--all", NULL, K_FLAG, F(all), OPT_ALL, NULL, NULL, 0, 0, NULL },
+    { "--christoffel", NULL, K_FLAG, F(christoffel), OPT_CHRISTOFFEL, NULL, NULL, 0, 0, NULL },
+    { "--method", NULL, K_CHOICE, F(lagrange), OPT_METHOD, "newton-euler|lagrange",
+      "--method must be 'newton-euler' or 'lagrange', not '%s'", 0, 0, NULL },
+    { "--rigid", NULL, K_FLAG, F(rigid), OPT_RIGID, NULL, NULL, 0, 0, NULL },
+    { "--unbuffered", NULL, K_FLAG, F(unbuffered), 0, NULL, NULL, 0, 0, NULL },
+    { "--keep-going", NULL, K_FLAG, F(keep_going), 0, NULL, NULL, 0, 0, NULL },
+    { "--echo", NULL, K_FLAG, F(echo), OPT_ECHO, NULL, NULL, 0, 0, NULL },
+    { "--singular-only", NULL, K_FLAG, F(singular_only), OPT_SCAN, NULL, NULL, 0, 0, NULL },
+    { "--pose", NULL, K_CHOICE, F(pose), OPT_IK, "matrix|quat|position",
+      "--pose must be matrix, quat or position, not '%s'", 0, 0, NULL },
+    { "--residual", NULL, K_POSITIVE, F(residual), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--iterations", NULL, K_WHOLE, F(iterations), OPT_IK, NULL, NULL, 1, 1000000000, NULL },
+    { "--restarts", NULL, K_WHOLE, F(restarts), OPT_IK, NULL, NULL, 0, 1000000000, NULL },
+    { "--seed", NULL, K_WHOLE, F(seed), OPT_SEED, NULL, NULL, 0, LLONG_MAX, NULL },
+    { "--grid", NULL, K_WHOLE, F(grid), OPT_SCAN, NULL, NULL, 1, 1000000000, NULL },
+    { "--samples", NULL, K_WHOLE, F(samples), OPT_SCAN, NULL, NULL, 1, 1000000000, NULL },
+    { "--range", NULL, K_RANGE, 0, 0, OPT_SCAN, NULL, NULL, 0, 0, NULL },
+    { "--frame", NULL, K_CHOICE, F(tool_axes), OPT_FRAME, "base|tool", "--frame must be 'base' or 'tool', not '%s'", 0, 0, NULL },
+    { "--tol", NULL, K_TOL, F(tol), OPT_TOL, NULL, NULL, 0, 0, "ik's tolerance is --residual" },
+    { "--task", NULL, K_TASK, F(task), OPT_TASK, NULL, NULL, 0, 0, NULL },
+    { "--limits", NULL, K_CHOICE, F(limits), 0, "warn|error|ignore", "--limits must be warn, error or ignore, not '%s'", 0, 0, NULL },
+    { "--dt", NULL, K_POSITIVE, F(dt), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--time", NULL, K_POSITIVE, F(time), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--steps", NULL, K_COUNT, F(steps), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--every", NULL, K_COUNT, F(every), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--torque", NULL, K_STRING, F(torque), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--lcm", NULL, K_LCM, F(lcm_url), OPT_LCM, NULL, NULL, 0, 0, NULL },
+    { "--quiet", NULL, K_FLAG, F(quiet), OPT_LCM, NULL, NULL, 0, 0, NULL },
+    { "--channel", NULL, K_CHANNEL, F(channel), OPT_LCM, NULL, NULL, 0, 0, NULL },
+    { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
+    { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+};
+#undef F
+#define NOPTS (sizeof opt_table / sizeof opt_table[0])
+
+static unsigned char given[NOPTS];     /* which options the command line gave */
 
 static int looks_numeric(const char *s)
 {
     return s[0] == '-' && (s[1] == '.' || (s[1] >= '0' && s[1] <= '9'));
 }
 
-/* a positive number (real, or whole when integer) for option name */
-static double positive_opt(const char *name, const char *v, int integer)
+/* a whole string as one number */
+static int parse_number(const char *v, double *x)
 {
-    double x;
     int range = 0;
-    size_t used = dhio_parse(v, v + strlen(v), &x, &range);
-    if (!used || used != strlen(v) || range || !(x > 0) || (integer && (x != floor(x) || x > 1e15)))
-        usage_error("%s needs a positive %s, not '%s'", name, integer ? "whole number" : "number", v);
-    return x;
+    size_t used = dhio_parse(v, v + strlen(v), x, &range);
+    return used && used == strlen(v) && !range;
 }
 
-static const char *opt_value(int argc, char **argv, int *i, const char *name, const char *eq)
+static void store_int(void *field, size_t size, long long x)
 {
-    if (eq) return eq + 1;
-    if (*i + 1 >= argc) usage_error("option '%s' needs a value", name);
-    return argv[++*i];
+    if (size == sizeof(int)) *(int *)field = (int)x;
+    else *(long long *)field = x;
+}
+
+/* the index of v in words ("a|b|c"), or -1 */
+static int choice(const char *words, const char *v)
+{
+    size_t n = strlen(v);
+    for (int k = 0; *words; k++) {
+        const char *bar = strchr(words, '|');
+        size_t len = bar ? (size_t)(bar - words) : strlen(words);
+        if (len == n && !strncmp(words, v, n)) return k;
+        if (!bar) break;
+        words = bar + 1;
+    }
+    return -1;
+}
+
+/* v read into the option's field; a usage error when it is not the kind's */
+static void set_option(options *o, const opt_spec *s, const char *v)
+{
+    void *field = (char *)o + s->off;
+    double x;
+    switch (s->kind) {
+    case K_FLAG: *(int *)field = 1; return;
+    case K_CHOICE: {
+        int k = choice(s->words, v);
+        if (k < 0) usage_error(s->bad, v);
+        *(int *)field = k;
+        return;
+    }
+    case K_POSITIVE:
+        if (!parse_number(v, &x) || !(x > 0) || !isfinite(x)) usage_error("%s needs a positive number, not '%s'", s->name, v);
+        *(double *)field = x;
+        return;
+    case K_COUNT:
+        if (!parse_number(v, &x) || !(x > 0) || x != floor(x) || x > 1e15)
+            usage_error("%s needs a positive whole number, not '%s'", s->name, v);
+        store_int(field, s->size, (long long)x);
+        return;
+    case K_WHOLE: {
+        char *end;
+        errno = 0;
+        long long k = strtoll(v, &end, 10);
+        if (end == v || *end || errno || k < s->min || k > s->max)
+            usage_error("%s needs a whole number >= %lld, not '%s'", s->name, s->min, v);
+        store_int(field, s->size, k);
+        return;
+    }
+    case K_TOL:
+        if (!parse_number(v, &x) || !(x > 0) || x >= 1) usage_error("--tol needs a number in (0, 1), not '%s'", v);
+        *(double *)field = x;
+        return;
+    case K_CHANNEL:
+        if (!v[0]) usage_error("%s needs a channel name", s->name);
+        /* fall through */
+    case K_STRING: case K_LCM: *(const char **)field = v; return;
+    case K_TASK:
+        o->task = dh_task_parse(v);
+        if (o->task < 0) usage_error("bad --task '%s' (rows x y z rx ry rz, e.g. 'x,y')", v);
+        return;
+    case K_RANGE: o->ranges[o->nranges++] = (char *)v; return;
+    }
 }
 
 static void parse_options(int argc, char **argv, options *o)
@@ -320,7 +287,7 @@ static void parse_options(int argc, char **argv, options *o)
     o->seed = -1;
     o->values = calloc((size_t)argc, sizeof *o->values);
     o->ranges = calloc((size_t)argc, sizeof *o->ranges);
-    if (!o->values || !o->ranges) die(EXIT_USAGE, "out of memory");
+    if (!o->values || !o->ranges) die(EXIT_SYSTEM, "out of memory");
     int positional = 0, dashdash = 0;
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
@@ -334,140 +301,68 @@ static void parse_options(int argc, char **argv, options *o)
         if (strcmp(a, "--") == 0) { dashdash = 1; continue; }
         const char *eq = strchr(a, '=');
         size_t nl = eq ? (size_t)(eq - a) : strlen(a);
-        char name[32];
-        snprintf(name, sizeof name, "%.*s", (int)(nl < 31 ? nl : 31), a);
-#define IS(s) (strcmp(name, s) == 0)
-#define FLAG(s, field) else if (IS(s)) { if (eq) usage_error("option '%s' takes no value", s); o->field = 1; }
-        if (IS("-h") || IS("--help")) { help(); exit(fflush(stdout) ? EXIT_USAGE : 0); }
-        else if (IS("--version")) { printf("dhsolve %s\n", DHSOLVE_VERSION); exit(fflush(stdout) ? EXIT_USAGE : 0); }
-        else if (IS("-f") || IS("--format")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!strcmp(v, "pretty")) o->format = DH_PRETTY;
-            else if (!strcmp(v, "plain")) o->format = DH_PLAIN;
-            else if (!strcmp(v, "csv")) o->format = DH_CSV;
-            else if (!strcmp(v, "json")) o->format = DH_JSON;
-            else usage_error("unknown format '%s' (pretty, plain, csv, json)", v);
+        const opt_spec *s = NULL;
+        for (size_t k = 0; k < NOPTS && !s; k++)
+            if ((strlen(opt_table[k].name) == nl && !strncmp(a, opt_table[k].name, nl)) ||
+                (opt_table[k].alt && strlen(opt_table[k].alt) == nl && !strncmp(a, opt_table[k].alt, nl)))
+                s = &opt_table[k];
+        if (!s) usage_error("unknown option '%s'", a);
+        given[s - opt_table] = 1;
+        if (s->kind == K_HELP) exit(help() ? (die(EXIT_SYSTEM, "write error: %s", strerror(errno)), 0) : 0);
+        if (s->kind == K_VERSION) {
+            printf("dhsolve %s\n", DHSOLVE_VERSION);
+            if (fflush(stdout)) write_failed();
+            exit(0);
         }
-        FLAG("--deg", deg)
-        FLAG("--all", all)
-        FLAG("--christoffel", christoffel)
-        else if (IS("--method")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!strcmp(v, "lagrange")) o->lagrange = 1;
-            else if (!strcmp(v, "newton-euler")) o->lagrange = 0;
-            else usage_error("--method must be 'newton-euler' or 'lagrange', not '%s'", v);
-        }
-        FLAG("--rigid", rigid)
-        FLAG("--unbuffered", unbuffered)
-        FLAG("--keep-going", keep_going)
-        FLAG("--singular-only", singular_only)
-        else if (IS("--pose")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!strcmp(v, "matrix")) o->pose = POSE_MATRIX;
-            else if (!strcmp(v, "quat")) o->pose = POSE_QUAT;
-            else if (!strcmp(v, "position")) o->pose = POSE_POSITION;
-            else usage_error("--pose must be matrix, quat or position, not '%s'", v);
-        }
-        else if (IS("--residual")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            int range = 0;
-            size_t used = dhio_parse(v, v + strlen(v), &o->residual, &range);
-            if (!used || used != strlen(v) || range || !(o->residual > 0) || !isfinite(o->residual))
-                usage_error("--residual needs a positive number, not '%s'", v);
-        }
-        else if (IS("--iterations") || IS("--restarts") || IS("--seed") || IS("--grid") || IS("--samples")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            char *end;
-            errno = 0;
-            long long x = strtoll(v, &end, 10);
-            int zero_ok = IS("--restarts") || IS("--seed");
-            if (end == v || *end || errno || x < (zero_ok ? 0 : 1) || (!IS("--seed") && x > 1000000000))
-                usage_error("%s needs a whole number %s, not '%s'", name, zero_ok ? ">= 0" : ">= 1", v);
-            if (IS("--iterations")) o->iterations = (int)x;
-            else if (IS("--restarts")) o->restarts = (int)x;
-            else if (IS("--seed")) o->seed = x;
-            else if (IS("--grid")) o->grid = (long)x;
-            else o->samples = (long)x;
-        }
-        else if (IS("--range")) o->ranges[o->nranges++] = (char *)opt_value(argc, argv, &i, name, eq);
-        else if (IS("--frame")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!strcmp(v, "tool")) o->tool_axes = 1;
-            else if (!strcmp(v, "base")) o->tool_axes = 0;
-            else usage_error("--frame must be 'base' or 'tool', not '%s'", v);
-        }
-        else if (IS("--tol")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            int range = 0;
-            size_t used = dhio_parse(v, v + strlen(v), &o->tol, &range);
-            if (!used || used != strlen(v) || range || !(o->tol > 0) || o->tol >= 1)
-                usage_error("--tol needs a number in (0, 1), not '%s'", v);
-        }
-        else if (IS("--task")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            o->task = dh_task_parse(v);
-            if (o->task < 0) usage_error("bad --task '%s' (rows x y z rx ry rz, e.g. 'x,y')", v);
-        }
-        else if (IS("--limits")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!strcmp(v, "warn")) o->limits = LIMITS_WARN;
-            else if (!strcmp(v, "error")) o->limits = LIMITS_ERROR;
-            else if (!strcmp(v, "ignore")) o->limits = LIMITS_IGNORE;
-            else usage_error("--limits must be warn, error or ignore, not '%s'", v);
-        }
-        else if (IS("--dt")) o->dt = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
-        else if (IS("--time")) o->time = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
-        else if (IS("--steps")) o->steps = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
-        else if (IS("--every")) o->every = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
-        else if (IS("--torque")) o->torque = opt_value(argc, argv, &i, name, eq);
-        else if (IS("--lcm")) {
+        if (s->kind == K_FLAG) {
+            if (eq) usage_error("option '%s' takes no value", s->name);
+            set_option(o, s, NULL);
+        } else if (s->kind == K_LCM) {
             o->lcm = 1;
             if (eq) o->lcm_url = eq + 1;
             else if (i + 1 < argc && strstr(argv[i + 1], "://")) o->lcm_url = argv[++i];
+        } else {
+            if (!eq && i + 1 >= argc) usage_error("option '%.*s' needs a value", (int)(nl < 31 ? nl : 31), a);
+            set_option(o, s, eq ? eq + 1 : argv[++i]);
         }
-        FLAG("--quiet", quiet)
-        else if (IS("--channel") || IS("--listen")) {
-            const char *v = opt_value(argc, argv, &i, name, eq);
-            if (!v[0]) usage_error("%s needs a channel name", name);
-            *(IS("--channel") ? &o->channel : &o->listen) = v;
-        }
-        else if (IS("--rate")) o->rate = positive_opt(name, opt_value(argc, argv, &i, name, eq), 0);
-        else if (IS("--count")) o->count = (long)positive_opt(name, opt_value(argc, argv, &i, name, eq), 1);
-        else usage_error("unknown option '%s'", a);
-#undef FLAG
-#undef IS
     }
 }
 
-/* options that make no sense for the verb are errors, not silently ignored */
-static void check_options(const options *o, const verb *v)
+/* "fk", "jac and rank", "rank, ik and scan": the verbs whose rows have bit */
+static int verbs_with(unsigned bit, char *out, size_t size)
 {
-    const char *n = v->name;
-    int kin = !strcmp(n, "jac") || !strcmp(n, "rank");
-    if (o->all && strcmp(n, "fk")) usage_error("--all applies to fk only");
-    if (o->tool_axes && !kin) usage_error("--frame applies to jac and rank only");
-    int ik = !strcmp(n, "ik"), scan = !strcmp(n, "scan");
-    if ((o->task || o->tol != DH_RANK_TOL) && strcmp(n, "rank") && !ik && !scan) usage_error("--task and --tol apply to rank only");
-    if (o->tol != DH_RANK_TOL && ik) usage_error("--tol applies to rank and scan; ik's tolerance is --residual");
-    if ((o->pose || o->residual || o->iterations || o->restarts >= 0) && !ik)
-        usage_error("--pose, --residual, --iterations and --restarts apply to ik only");
-    if (o->seed >= 0 && !ik && !scan) usage_error("--seed applies to ik and scan only");
-    if ((o->grid || o->samples || o->nranges || o->singular_only) && !scan)
-        usage_error("--grid, --samples, --range and --singular-only apply to scan only");
+    const verb *w[NVERBS];
+    int n = 0;
+    for (size_t i = 0; i < NVERBS; i++) if (verbs[i]->opts & bit) w[n++] = verbs[i];
+    size_t k = 0;
+    out[0] = 0;
+    for (int i = 0; i < n && k < size; i++)
+        k += (size_t)snprintf(out + k, size - k, "%s%s", i == 0 ? "" : i == n - 1 ? " and " : ", ", w[i]->name);
+    return n;
+}
+
+/* options that make no sense for the verb are errors, not silently ignored: each
+ * option's bit against the verb's row (serve: its own and its VERB's) */
+static void check_options(const options *o, const verb *v, const verb *target)
+{
+    unsigned allowed = v->opts | (target ? target->opts : 0);
+    const char *name = (target ? target : v)->name;
+    if (target && o->deg) usage_error("--deg does not apply to serve: joint states are in rad and m");
+    if (target && o->echo) usage_error("--echo does not apply to serve: answers go out on LCM");
+    for (size_t k = 0; k < NOPTS; k++) {
+        const opt_spec *s = &opt_table[k];
+        if (!given[k] || !s->verbs || (allowed & s->verbs)) continue;
+        char list[256];
+        int n = verbs_with(s->verbs, list, sizeof list);
+        const char *hint = s->hint && !strcmp(name, "ik") ? s->hint : NULL;
+        /* an option most verbs take: say which one it is not for */
+        if (2 * n > (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
+        usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
+    }
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
-    if (o->christoffel && strcmp(n, "dyn")) usage_error("--christoffel applies to dyn only");
-    if (o->lagrange && strcmp(n, "id")) usage_error("--method applies to id only");
-    int dyn = !strcmp(n, "dyn") || !strcmp(n, "id") || !strcmp(n, "fd") || !strcmp(n, "sim");
-    if (o->rigid && !dyn) usage_error("--rigid applies to dyn, id, fd and sim only");
-    if ((o->dt || o->time || o->steps || o->every || o->torque) && strcmp(n, "sim"))
-        usage_error("--dt, --time, --steps, --every and --torque apply to sim only");
     if (o->time && o->steps) usage_error("give --time or --steps, not both");
-    if (!strcmp(n, "info") && o->nvalues) usage_error("info takes no values");
-    int serve = !strcmp(o->verb, "serve");
+    if (o->nvalues && !(allowed & OPT_VALUES)) usage_error("%s takes no values", name);
     if (!o->lcm && (o->channel || o->rate || o->quiet)) usage_error("--channel, --rate and --quiet apply with --lcm");
-    if (!serve && (o->listen || o->count)) usage_error("--listen and --count apply to serve only");
-    if (serve && o->deg) usage_error("--deg does not apply to serve: joint states are in rad and m");
-    if (o->lcm && !strcmp(n, "info")) usage_error("--lcm does not apply to info");
 }
 
 /* ---- robot file ---- */
@@ -498,46 +393,82 @@ static dh_model *load_robot(const char *path, int print_warnings)
     return m;
 }
 
+/* ---- the process ---- */
+
+/* a closed standard descriptor would be the next open()'s (LCM's notify pipe would
+ * become stdout): hold each with /dev/null opened the other way, so a read of a closed
+ * stdin or a write to a closed stdout still fails with EBADF as it did */
+static void hold_standard_fds(void)
+{
+    for (int fd = 0; fd < 3; fd++)
+        if (fcntl(fd, F_GETFD) < 0 && errno == EBADF) {
+            int k = open("/dev/null", fd == 0 ? O_WRONLY : O_RDONLY);
+            if (k >= 0 && k != fd) { dup2(k, fd); close(k); }
+        }
+}
+
+/* SIGINT, SIGTERM: the record in hand is finished and written, then the stream stops */
+static volatile sig_atomic_t stop_signal;
+
+static void on_stop(int sig) { stop_signal = sig; }
+
+static void catch_stops(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop;
+    sa.sa_flags = SA_RESTART;   /* reads and writes go on; only the wait for input ends */
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+/* wait for input unless a whole line is buffered; 0, or the signal that asked to stop.
+ * the signals are blocked from the check to the wait, so none is missed in between */
+static int wait_input(const dh_reader *rd)
+{
+    if (rd->eof || memchr(rd->buf + rd->start, '\n', rd->end - rd->start)) return stop_signal;
+    sigset_t stops, old;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    sigprocmask(SIG_BLOCK, &stops, &old);
+    if (!stop_signal) {
+        fd_set in;
+        FD_ZERO(&in);
+        FD_SET(rd->fd, &in);
+        sigset_t during = old;
+        sigdelset(&during, SIGINT);
+        sigdelset(&during, SIGTERM);
+        pselect(rd->fd + 1, &in, NULL, NULL, NULL, &during);
+    }
+    sigprocmask(SIG_SETMASK, &old, NULL);
+    return stop_signal;
+}
+
 /* ---- the stream ---- */
 
-static void write_failed(void)
-{
-    die(EXIT_USAGE, "write error: %s", strerror(errno));
-}
+/* what the stream keeps besides ctx: the record, its layout and the output copies */
+typedef struct {
+    const verb *v;          /* the verb whose records these are (serve: its VERB) */
+    int lead, nmin, nmax;   /* values: lead, then groups of nq; nmin when optional */
+    double *rec, *raw;      /* (nmax) the record; as typed (--echo --deg) */
+    unsigned char *deg;     /* (nmax) --deg converts this value */
+    double *conv;           /* (3 x nq) output items in degrees, echoed input */
+    int deg_warned;         /* "looks like degrees" said once */
+} stream;
+
+static stream S;
 
 /* a message about one record: the records before it reach stdout first, so a reader of
  * both streams sees them in order */
-static void record_msg(const char *fmt, ...)
+static void record_msg(ctx *c, const char *fmt, ...)
 {
-    if (fflush(stdout)) write_failed();
+    if (c->out && dh_out_flush(c->out)) write_failed();
     va_list ap;
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
     va_end(ap);
-}
-
-/* one record to stdout; also the emit hook of run verbs */
-static int emit_record(ctx *c, const dh_item *items, int n)
-{
-    if (!c->o->quiet && dh_out_record(c->emit_state, items, n)) return -1;
-    if (c->lcm && dhl_publish(c->lcm, items, n)) die(EXIT_USAGE, "LCM: %s", dhl_error(c->lcm));
-    if (c->o->unbuffered && fflush(stdout)) return -1;
-    return 0;
-}
-
-/* the count of values is one the verb takes; notes it in c->nvals */
-static int count_ok(ctx *c, int got, int nrec)
-{
-    c->nvals = got;
-    return got == nrec || (c->rec_min && got == c->rec_min);
-}
-
-/* "22" or, for a verb that takes two lengths, "16 or 22" (into c->err: why the record failed) */
-static const char *count_text(ctx *c, int nrec)
-{
-    if (c->rec_min) snprintf(c->err, sizeof c->err, "%d or %d", c->rec_min, nrec);
-    else snprintf(c->err, sizeof c->err, "%d", nrec);
-    return c->err;
 }
 
 /* key of the first item holding a NaN or an infinity, or NULL.  the condition number is
@@ -546,19 +477,85 @@ static const char *nonfinite_item(const dh_item *items, int n)
 {
     for (int i = 0; i < n; i++) {
         const dh_item *it = &items[i];
-        size_t count = 0;
-        switch (it->kind) {
-        case DH_ITEM_MATRIX: case DH_ITEM_LIST: count = (size_t)it->rows * it->cols; break;
-        case DH_ITEM_VECTOR: count = (size_t)it->cols; break;
-        case DH_ITEM_MATRICES: count = (size_t)it->rows * 16; break;
-        case DH_ITEM_CUBE: count = (size_t)it->rows * it->rows * it->rows; break;
-        case DH_ITEM_NUMBER: if (!isfinite(it->x) && strcmp(it->key, "condition")) return it->key; continue;
-        default: continue;
+        if (it->kind == DH_ITEM_NUMBER) {
+            if (!isfinite(it->x) && strcmp(it->key, "condition")) return it->key;
+            continue;
         }
+        if (it->kind >= DH_ITEM_NUMBER) continue;
+        size_t count = dh_item_size(it);
         for (size_t k = 0; k < count; k++)
             if (!isfinite(it->v[k])) return it->key;
     }
     return NULL;
+}
+
+/* an item of nq joint values in degrees (revolute ones), into buf */
+static dh_item in_degrees(const dh_model *m, dh_item it, double *buf)
+{
+    for (int q = 0; q < m->nq; q++) buf[q] = m->q_revolute[q] ? it.v[q] * (180 / M_PI) : it.v[q];
+    it.v = buf;
+    return it;
+}
+
+/* the record as typed, one item a group, for --echo */
+static int echo_items(ctx *c, const double *rec, dh_item *in)
+{
+    const dh_model *m = c->m;
+    const verb *v = S.v;
+    int n = m->nq, k = 0;
+    if (S.lead || !v->in[0]) return 0;
+    for (int g = 0; g < v->groups; g++) {
+        double *b = S.conv + (size_t)(g + 3) * n;
+        for (int q = 0; q < n; q++) {
+            int i = g * n + q;
+            b[q] = rec[i];
+            /* a number typed in degrees as typed; a configuration's value converted */
+            if (S.deg[i]) b[q] = S.raw[i] * (M_PI / 180) == rec[i] ? S.raw[i] : rec[i] * (180 / M_PI);
+        }
+        in[k++] = (dh_item){ .key = v->in[g], .kind = DH_ITEM_VECTOR, .cols = n, .v = b };
+    }
+    return k;
+}
+
+/* one answer to stdout (joint values in degrees with --deg, after the input with
+ * --echo) and to LCM (as computed); 0, or EXIT_SYSTEM with c->err */
+static int output(ctx *c, const dh_item *items, int n, const double *rec)
+{
+    if (c->lcm && dhl_publish_as(c->lcm, S.v->lcm_type, items, n)) {
+        snprintf(c->err, sizeof c->err, "LCM: %s", dhl_error(c->lcm));
+        return EXIT_SYSTEM;
+    }
+    if (c->o->quiet) return 0;
+    dh_item shown[DH_MAX_ITEMS], in[3];
+    const dh_item *it = items;
+    if (c->o->deg && S.v->deg_out[0]) {
+        int used = 0;
+        for (int i = 0; i < n && i < DH_MAX_ITEMS; i++) {
+            shown[i] = items[i];
+            for (int k = 0; k < 3 && S.v->deg_out[k] && used < 3; k++)
+                if (!strcmp(items[i].key, S.v->deg_out[k]) && items[i].kind == DH_ITEM_VECTOR && items[i].cols == c->m->nq)
+                    shown[i] = in_degrees(c->m, items[i], S.conv + (size_t)(used++) * c->m->nq);
+        }
+        it = shown;
+    }
+    int nin = c->o->echo && rec ? echo_items(c, rec, in) : 0;
+    int r = nin ? dh_out_record_echo(c->out, in, nin, it, n) : dh_out_record(c->out, it, n);
+    if (r == DH_OUT_NOMEM) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    if (r) { snprintf(c->err, sizeof c->err, "write error: %s", strerror(errno)); return EXIT_SYSTEM; }
+    return 0;
+}
+
+/* the emit hook of run verbs: the non-finite check of the stream, then the record */
+static int emit_record(ctx *c, const dh_item *items, int n, const char *where)
+{
+    const char *bad = nonfinite_item(items, n);
+    if (bad) {
+        snprintf(c->err, sizeof c->err, "%s: %s is not finite: the robot's numbers overflow a double here", where, bad);
+        return EXIT_RECORD;
+    }
+    int st = output(c, items, n, NULL);
+    if (st) return st;
+    return stop_signal ? EXIT_SIGNAL + stop_signal : 0;
 }
 
 /* "<stdin>:LINE" (line >= 1) as snprintf's "%ld" writes it, without printf: it runs once a
@@ -573,41 +570,41 @@ static void stdin_where(char *w, long line)
     w[8 + n] = 0;
 }
 
-/* returns 0, or 1 when the record failed (message printed) */
-static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, const char *where)
+/* limits, then eval, the non-finite check and the output; 0, or 1 when the record
+ * failed (message printed) */
+static int run_record(ctx *c, const verb *v, const double *rec, const char *where)
 {
     const dh_model *m = c->m;
-    if (c->o->limits != LIMITS_IGNORE && !c->rec_max)
+    if (c->o->limits != LIMITS_IGNORE && !v->lead)
         for (int q = 0; q < m->nq; q++) {
             if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
             double u = (m->q_revolute[q] && c->o->deg) ? 180 / M_PI : 1;
             char x[40], lo[40], hi[40];
-            fmt_num(rec[q] * u, x); fmt_num(m->q_lo[q] * u, lo); fmt_num(m->q_hi[q] * u, hi);
+            dhio_format(rec[q] * u, x); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
             if (c->o->limits == LIMITS_ERROR) {
-                record_msg("%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+                record_msg(c, "%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
                 return 1;
             }
-            record_msg("%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
+            record_msg(c, "%s: warning: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
         }
     dh_item items[DH_MAX_ITEMS];
     int n = v->eval(c, rec, items);
     if (n < 0) {
-        record_msg("%s: %s\n", where, c->err);
+        record_msg(c, "%s: %s\n", where, c->err);
         return 1;
     }
     /* finite input gives finite output or a bad record, never a NaN in the stream */
     const char *bad = nonfinite_item(items, n);
     if (bad) {
-        record_msg("%s: %s is not finite: the robot's numbers overflow a double here\n", where, bad);
+        record_msg(c, "%s: %s is not finite: the robot's numbers overflow a double here\n", where, bad);
         return 1;
     }
-    (void)out;
-    if (emit_record(c, items, n)) write_failed();
+    if (output(c, items, n, rec)) die(EXIT_SYSTEM, "%s", c->err);
     if (c->soft_fail) {
         /* output whole, yet failed (ik: target not reached): report, go on, exit 1 at the end */
         c->soft_fail = 0;
         c->soft_failed = 1;
-        record_msg("%s: %s\n", where, c->err);
+        record_msg(c, "%s: %s\n", where, c->err);
     }
     return 0;
 }
@@ -615,17 +612,118 @@ static int run_record(ctx *c, const verb *v, dh_out *out, const double *rec, con
 /* serve's hooks: a record through the stream, and one line on stderr */
 static int record_hook(ctx *c, const verb *v, const double *rec, const char *where)
 {
-    return run_record(c, v, c->emit_state, rec, where);
+    return run_record(c, v, rec, where);
 }
 
 static void warn_hook(ctx *c, const char *msg)
 {
-    (void)c;
-    record_msg("%s: %s\n", prog, msg);
+    record_msg(c, "%s: %s\n", prog, msg);
+}
+
+/* one record line parsed and run; 0, or 1 when it failed (message printed).  a blank
+ * line is no record (*blank set), except where one must be (blank NULL: the command line) */
+static int parse_and_run(ctx *c, const char *line, size_t len, const char *where, int *blank)
+{
+    char msg[256];
+    int b, got = dh_parse_record(c->m, line, len, S.rec, S.nmax, S.deg, &b, msg, sizeof msg);
+    if (blank) *blank = b;
+    if (b && blank) return 0;
+    if (got < 0) { record_msg(c, "%s: %s\n", where, msg); return 1; }
+    if (got != S.nmax && got != S.nmin) {
+        if (S.nmin != S.nmax) record_msg(c, "%s: expected %d or %d values, got %d\n", where, S.nmin, S.nmax, got);
+        else record_msg(c, "%s: expected %d values, got %d\n", where, S.nmax, got);
+        return 1;
+    }
+    c->nvals = got;
+    if (c->o->echo && c->o->deg) {
+        dh_parse_record(c->m, line, len, S.raw, S.nmax, NULL, &b, msg, sizeof msg);
+    }
+    return run_record(c, S.v, S.rec, where);
+}
+
+/* records from stdin to the end (or the first bad one without --keep-going) */
+static int stream_stdin(ctx *c)
+{
+    dh_reader rd;
+    if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_SYSTEM, "out of memory");
+    char where[64];
+    int status = 0;
+    for (;;) {
+        if (wait_input(&rd)) break;
+        const char *line;
+        size_t len;
+        int r = dh_read_line(&rd, &line, &len), bad = 0, blank = 0;
+        if (r == DH_READ_EOF) break;
+        stdin_where(where, rd.line);
+        if (r == DH_READ_ERROR) die(EXIT_SYSTEM, "<stdin>: read error: %s", strerror(errno));
+        if (r == DH_READ_TOOLONG) {
+            record_msg(c, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
+            bad = 1;
+        } else bad = parse_and_run(c, line, len, where, &blank);
+        if (bad) {
+            status = EXIT_RECORD;
+            if (!c->o->keep_going) break;
+        }
+        if (stop_signal) break;
+    }
+    dh_reader_free(&rd);
+    return status;
+}
+
+/* the stream's workspace and the record layout of the verb row, once */
+static void setup(ctx *c, const verb *v, const verb *target)
+{
+    const dh_model *m = c->m;
+    const options *o = c->o;
+    const verb *rv = target ? target : v;
+    int n = m->nq;
+    S.v = rv;
+    S.lead = rv->lead == LEAD_POSE ? pose_values(o->pose) : rv->lead;
+    S.nmax = S.lead + rv->groups * n;
+    S.nmin = rv->optional ? S.lead : S.nmax;
+    c->k = dh_kin_alloc(m);
+    c->r = dh_rank_alloc(n);
+    c->J = calloc((size_t)6 * n, sizeof *c->J);
+    c->T = calloc((size_t)16 * (m->nlink + 1), sizeof *c->T);
+    S.rec = calloc((size_t)S.nmax + 1, sizeof *S.rec);
+    S.raw = calloc((size_t)S.nmax + 1, sizeof *S.raw);
+    S.deg = calloc((size_t)S.nmax + 1, 1);
+    S.conv = calloc((size_t)6 * n + 1, sizeof *S.conv);
+    if (!c->k || !c->r || !c->J || !c->T || !S.rec || !S.raw || !S.deg || !S.conv) die(EXIT_SYSTEM, "out of memory");
+    dh_task_name(o->task ? o->task : m->task, c->task_name);
+    /* --deg converts revolute positions, rates and accelerations; torques and targets stay */
+    for (int g = 0; g < rv->deg_groups && o->deg; g++)
+        for (int q = 0; q < n; q++) S.deg[S.lead + g * n + q] = (unsigned char)m->q_revolute[q];
+    c->emit = emit_record;
+    c->target = target;
+    c->record = record_hook;
+    c->warn = warn_hook;
+    if (v->setup && v->setup(c)) {
+        fprintf(stderr, "%s: %s\n", o->robot, c->err);
+        exit(EXIT_USAGE);
+    }
+    if (o->lcm) {
+        char err[512], ch[128];
+        if (!(c->lcm = dhl_open(o->lcm_url, err, sizeof err))) die(EXIT_SYSTEM, "LCM: %s", err);
+        dhl_default_channel(rv->name, ch, sizeof ch);
+        if (dhl_publisher(c->lcm, o->channel ? o->channel : ch, m->name, n, rv->name, o->rate))
+            die(EXIT_SYSTEM, "LCM: %s", dhl_error(c->lcm));
+    }
+}
+
+static void teardown(ctx *c)
+{
+    if (c->teardown) c->teardown(c);
+    dhl_close(c->lcm);
+    dh_kin_free(c->k);
+    dh_rank_free(c->r);
+    free(c->J); free(c->T);
+    free(S.rec); free(S.raw); free(S.deg); free(S.conv);
 }
 
 int main(int argc, char **argv)
 {
+    hold_standard_fds();
     /* a reader that leaves (dhsolve ... | head -1) ends us quietly, as it does cat */
     signal(SIGPIPE, SIG_DFL);
     options o;
@@ -639,129 +737,42 @@ int main(int argc, char **argv)
     if (v == &verb_serve) {
         if (o.nvalues != 1) usage_error("serve: usage: dhsolve serve ROBOT VERB --lcm[=URL]");
         target = find_verb(o.values[0]);
-        if (!target || !target->eval || target->groups < 1)
+        if (!target || !target->eval || target->groups < 1 || target->lead)
             usage_error("serve: '%s' is not a verb that answers joint values", o.values[0]);
         o.lcm = 1;
     }
-    check_options(&o, target ? target : v);
+    check_options(&o, v, target);
     if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
 
-    static char obuf[1 << 16];
-    setvbuf(stdout, obuf, _IOFBF, sizeof obuf);
-
-    dh_model *m = load_robot(o.robot, v->eval == NULL && v->run == NULL);
-    if (!v->eval && !v->run) {
-        if (o.format == DH_JSON) print_info_json(m, stdout);
-        else print_info_text(m, stdout);
-        if (fflush(stdout) || ferror(stdout)) write_failed();
-        dh_free(m);
-        free(o.values);
-        free(o.ranges);
-        return 0;
-    }
-
-    /* workspace, allocated once for the whole stream */
+    dh_model *m = load_robot(o.robot, v->warnings);
     ctx c = { .m = m, .o = &o };
-    int nrec = v->groups * m->nq;
-    c.k = dh_kin_alloc(m);
-    c.r = dh_rank_alloc(m->nq);
-    c.J = calloc((size_t)6 * m->nq, sizeof *c.J);
-    c.T = calloc((size_t)16 * (m->nlink + 1), sizeof *c.T);
-    double *rec = calloc((size_t)nrec + 1, sizeof *rec);
-    unsigned char *deg = calloc((size_t)nrec + 1, 1);
-    if (!c.k || !c.r || !c.J || !c.T || !rec || !deg) die(EXIT_USAGE, "out of memory");
-    dh_task_name(o.task ? o.task : m->task, c.task_name);
-    /* --deg converts revolute positions, rates and accelerations; torques stay */
-    int ndeg = !strcmp(v->name, "fd") ? 2 : v->groups;
-    for (int g = 0; g < ndeg && o.deg; g++)
-        for (int q = 0; q < m->nq; q++) deg[g * m->nq + q] = (unsigned char)m->q_revolute[q];
-
     dh_out out;
-    dh_out_init(&out, stdout, o.format);
-    c.emit = emit_record;
-    c.emit_state = &out;
-    c.target = target;
-    c.record = record_hook;
-    c.warn = warn_hook;
-    if (v->setup && v->setup(&c)) {
-        fprintf(stderr, "%s: %s\n", o.robot, c.err);
-        exit(EXIT_USAGE);
-    }
-    if (c.rec_max) {
-        /* the verb's own record layout (ik): --deg applies to the q at rec_q only */
-        nrec = c.rec_max;
-        free(rec); free(deg);
-        rec = calloc((size_t)nrec + 1, sizeof *rec);
-        deg = calloc((size_t)nrec + 1, 1);
-        if (!rec || !deg) die(EXIT_USAGE, "out of memory");
-        for (int q = 0; q < m->nq && o.deg && c.rec_q >= 0 && c.rec_q + q < nrec; q++)
-            deg[c.rec_q + q] = (unsigned char)m->q_revolute[q];
-    }
-    if (o.lcm) {
-        char err[512], ch[128];
-        if (!(c.lcm = dhl_open(o.lcm_url, err, sizeof err))) die(EXIT_USAGE, "LCM: %s", err);
-        dhl_default_channel((target ? target : v)->name, ch, sizeof ch);
-        if (dhl_publisher(c.lcm, o.channel ? o.channel : ch, m->name, m->nq, (target ? target : v)->name, o.rate))
-            die(EXIT_USAGE, "LCM: %s", dhl_error(c.lcm));
-    }
+    dh_out_init(&out, STDOUT_FILENO, o.format);
+    out.unbuffered = o.unbuffered;
+    c.out = &out;
+    setup(&c, v, target);
+    if (!target) catch_stops();     /* serve catches its own */
+
     int status = 0;
-    char msg[256];
     if (v->run) {
         status = v->run(&c);
-        if (status == EXIT_USAGE && errno) write_failed();
-        /* a failed record says where it was (<stdin>:LINE), as in the stream loop */
-        if (status == EXIT_RECORD) record_msg("%s\n", c.err);
-        else if (status) fprintf(stderr, "%s: %s\n", prog, c.err);
+        /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
+        if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
+        else if (status && status < EXIT_SIGNAL) { dh_out_flush(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     } else if (o.nvalues) {
-        /* one record from the command line */
+        /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
         char *line = dh_join_values(o.values, o.nvalues, &len);
-        if (!line) die(EXIT_USAGE, "out of memory");
-        int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
+        if (!line) die(EXIT_SYSTEM, "out of memory");
+        status = parse_and_run(&c, line, len, "command line", NULL) ? EXIT_RECORD : 0;
         free(line);
-        /* the same form as every message about this record: "command line: msg" */
-        if (got < 0) { record_msg("command line: %s\n", msg); exit(EXIT_RECORD); }
-        if (!count_ok(&c, got, nrec)) { record_msg("command line: expected %s values, got %d\n", count_text(&c, nrec), got); exit(EXIT_RECORD); }
-        status = run_record(&c, v, &out, rec, "command line");
-    } else {
-        dh_reader rd;
-        if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_USAGE, "out of memory");
-        char where[64];
-        for (;;) {
-            const char *line;
-            size_t len;
-            int r = dh_read_line(&rd, &line, &len);
-            if (r == DH_READ_EOF) break;
-            stdin_where(where, rd.line);
-            int bad = 0;
-            if (r == DH_READ_ERROR) die(EXIT_USAGE, "<stdin>: read error: %s", strerror(errno));
-            if (r == DH_READ_TOOLONG) {
-                record_msg("%s: line longer than %d bytes\n", where, DH_LINE_MAX);
-                bad = 1;
-            } else {
-                int blank, got = dh_parse_record(m, line, len, rec, nrec, deg, &blank, msg, sizeof msg);
-                if (blank) continue;
-                if (got < 0) { record_msg("%s: %s\n", where, msg); bad = 1; }
-                else if (!count_ok(&c, got, nrec)) {
-                    record_msg("%s: expected %s values, got %d\n", where, count_text(&c, nrec), got);
-                    bad = 1;
-                } else bad = run_record(&c, v, &out, rec, where);
-            }
-            if (bad) {
-                status = EXIT_RECORD;
-                if (!o.keep_going) break;
-            }
-        }
-        dh_reader_free(&rd);
-    }
+    } else status = stream_stdin(&c);
+    if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
-    if (fflush(stdout) || ferror(stdout)) write_failed();
+    if (dh_out_flush(&out)) write_failed();
     dh_out_free(&out);
-    if (c.teardown) c.teardown(&c);
-    dhl_close(c.lcm);
-    dh_kin_free(c.k);
-    dh_rank_free(c.r);
-    free(c.J); free(c.T); free(rec); free(deg); free(o.values); free(o.ranges);
+    teardown(&c);
+    free(o.values); free(o.ranges);
     dh_free(m);
     return status;
 }

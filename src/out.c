@@ -1,23 +1,42 @@
-/* out.c - the four output formats. */
+/* out.c - the four output formats, and whole records to a file descriptor. */
 #include "out.h"
 #include "numio.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
-void dh_out_init(dh_out *o, FILE *f, int format)
+void dh_out_init(dh_out *o, int fd, int format)
 {
     memset(o, 0, sizeof *o);
-    o->f = f;
+    o->fd = fd;
     o->format = format;
 }
 
 void dh_out_free(dh_out *o)
 {
     free(o->buf);
+    free(o->ends);
     o->buf = NULL;
+    o->ends = NULL;
+}
+
+size_t dh_item_size(const dh_item *it)
+{
+    size_t r = it->rows > 0 ? (size_t)it->rows : 0, c = it->cols > 0 ? (size_t)it->cols : 0;
+    switch (it->kind) {
+    case DH_ITEM_MATRIX: case DH_ITEM_LIST: return r * c;
+    case DH_ITEM_VECTOR: return c;
+    case DH_ITEM_MATRICES: return r * 16;
+    case DH_ITEM_CUBE: return r * r * r;
+    case DH_ITEM_NUMBER: case DH_ITEM_INT: case DH_ITEM_BOOL: return 1;
+    default: return 0;
+    }
 }
 
 static int reserve(dh_out *o, size_t more)
@@ -43,7 +62,21 @@ static int put(dh_out *o, const char *s, size_t n)
 
 static int puts_(dh_out *o, const char *s) { return put(o, s, strlen(s)); }
 
-int dh_out_text(dh_out *o, const char *s) { return puts_(o, s); }
+int dh_out_text(dh_out *o, const char *s) { return puts_(o, s) ? DH_OUT_NOMEM : 0; }
+
+int dh_out_printf(dh_out *o, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    if (n < 0 || reserve(o, (size_t)n)) return DH_OUT_NOMEM;
+    va_start(ap, fmt);
+    vsnprintf(o->buf + o->len, (size_t)n + 1, fmt, ap);
+    va_end(ap);
+    o->len += (size_t)n;
+    return 0;
+}
 
 /* a number, formatted in place (dhio_format writes at most 32 chars and a NUL) */
 static int num(dh_out *o, double x)
@@ -57,7 +90,9 @@ static int num(dh_out *o, double x)
     return 0;
 }
 
-static int json_string(dh_out *o, const char *s)
+int dh_out_number(dh_out *o, double x) { return num(o, x) ? DH_OUT_NOMEM : 0; }
+
+int dh_out_json_string(dh_out *o, const char *s)
 {
     if (put(o, "\"", 1)) return -1;
     for (; *s; s++) {
@@ -73,17 +108,10 @@ static int json_string(dh_out *o, const char *s)
     return put(o, "\"", 1);
 }
 
-/* numbers of an item in plain/csv order; count only when v is NULL */
+/* numbers of an item in plain/csv order (which skips lists) */
 static int flat_count(const dh_item *it)
 {
-    switch (it->kind) {
-    case DH_ITEM_MATRIX: return it->rows * it->cols;
-    case DH_ITEM_VECTOR: return it->cols;
-    case DH_ITEM_MATRICES: return it->rows * 16;
-    case DH_ITEM_CUBE: return it->rows * it->rows * it->rows;
-    case DH_ITEM_NUMBER: case DH_ITEM_INT: case DH_ITEM_BOOL: return 1;
-    default: return 0;
-    }
+    return it->kind == DH_ITEM_LIST ? 0 : (int)dh_item_size(it);
 }
 
 static int pretty_num(double x, double scale, char *b);
@@ -163,7 +191,7 @@ static int json_rows(dh_out *o, const double *v, int rows, int cols)
 
 static int json_item(dh_out *o, const dh_item *it)
 {
-    if (json_string(o, it->key) || puts_(o, ":")) return -1;
+    if (dh_out_json_string(o, it->key) || puts_(o, ":")) return -1;
     switch (it->kind) {
     case DH_ITEM_MATRIX: return json_rows(o, it->v, it->rows, it->cols);
     case DH_ITEM_LIST: return json_rows(o, it->v, it->rows, it->cols);
@@ -183,7 +211,7 @@ static int json_item(dh_out *o, const dh_item *it)
             if ((i && puts_(o, ",")) || json_rows(o, it->v + (size_t)i * n * n, n, n)) return -1;
         return puts_(o, "]");
     }
-    case DH_ITEM_STRING: return json_string(o, it->s);
+    case DH_ITEM_STRING: return dh_out_json_string(o, it->s);
     default: return scalar(o, it);
     }
 }
@@ -253,35 +281,121 @@ static int pretty_item(dh_out *o, const dh_item *it)
     }
 }
 
-int dh_out_flush_record(dh_out *o)
+/* the items of a record after first (plain, csv: the separator before the first number) */
+static int flat_items(dh_out *o, const dh_item *items, int n, int *first)
 {
-    if (o->len && fwrite(o->buf, 1, o->len, o->f) != o->len) { o->len = 0; return -1; }
-    o->len = 0;
-    return ferror(o->f) ? -1 : 0;
+    for (int i = 0; i < n; i++)
+        if (flat_values(o, &items[i], o->format == DH_CSV ? "," : " ", first)) return -1;
+    return 0;
 }
 
-int dh_out_record(dh_out *o, const dh_item *items, int n)
+static int json_items(dh_out *o, const dh_item *items, int n)
 {
-    int first = 1, r = 0;
+    for (int i = 0; i < n; i++)
+        if ((i && puts_(o, ",")) || json_item(o, &items[i])) return -1;
+    return 0;
+}
+
+static int pretty_items(dh_out *o, const dh_item *items, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (pretty_item(o, &items[i])) return -1;
+    return 0;
+}
+
+/* one record, the echoed input (nin items) first */
+static int compose(dh_out *o, const dh_item *in, int nin, const dh_item *items, int n)
+{
+    int first = 1;
     switch (o->format) {
     case DH_PLAIN:
     case DH_CSV:
         if (o->format == DH_CSV && !o->header_done) {
-            if (csv_header(o, items, n)) return -1;
+            /* the header names the echoed columns too: one header of both lists */
+            dh_item all[2 * 16];
+            int k = 0;
+            for (int i = 0; i < nin && k < 32; i++) all[k++] = in[i];
+            for (int i = 0; i < n && k < 32; i++) all[k++] = items[i];
+            if (csv_header(o, all, k)) return -1;
             o->header_done = 1;
         }
-        for (int i = 0; i < n && !r; i++) r = flat_values(o, &items[i], o->format == DH_CSV ? "," : " ", &first);
-        r = r || puts_(o, "\n");
-        break;
+        return flat_items(o, in, nin, &first) || flat_items(o, items, n, &first) || puts_(o, "\n");
     case DH_JSON:
-        r = puts_(o, "{");
-        for (int i = 0; i < n && !r; i++) r = (i && puts_(o, ",")) || json_item(o, &items[i]);
-        r = r || puts_(o, "}\n");
-        break;
+        if (puts_(o, "{")) return -1;
+        if (nin && (puts_(o, "\"in\":{") || json_items(o, in, nin) || puts_(o, n ? "}," : "}"))) return -1;
+        return json_items(o, items, n) || puts_(o, "}\n");
     default:
-        for (int i = 0; i < n && !r; i++) r = pretty_item(o, &items[i]);
-        r = r || puts_(o, "\n");
+        return pretty_items(o, in, nin) || pretty_items(o, items, n) || puts_(o, "\n");
     }
-    if (r) { o->len = 0; errno = ENOMEM; return -1; }
-    return dh_out_flush_record(o);
+}
+
+void dh_out_drop_record(dh_out *o)
+{
+    o->len = o->done;
+    if (o->buf) o->buf[o->len] = 0;
+}
+
+static int record(dh_out *o, const dh_item *in, int nin, const dh_item *items, int n)
+{
+    if (compose(o, in, nin, items, n)) { dh_out_drop_record(o); return DH_OUT_NOMEM; }
+    return dh_out_end_record(o);
+}
+
+int dh_out_record(dh_out *o, const dh_item *items, int n) { return record(o, NULL, 0, items, n); }
+
+int dh_out_record_echo(dh_out *o, const dh_item *in, int nin, const dh_item *items, int n)
+{
+    return record(o, in, nin, items, n);
+}
+
+int dh_out_end_record(dh_out *o)
+{
+    if (o->nends == o->capends) {
+        size_t cap = o->capends ? 2 * o->capends : 256;
+        size_t *p = realloc(o->ends, cap * sizeof *p);
+        if (!p) { dh_out_drop_record(o); return DH_OUT_NOMEM; }
+        o->ends = p;
+        o->capends = cap;
+    }
+    o->done = o->len;
+    o->ends[o->nends++] = o->done;
+    return o->unbuffered || o->done >= DH_OUT_CHUNK ? dh_out_flush(o) : 0;
+}
+
+/* a write that failed after `wrote` bytes of the whole records: a regular file is cut
+ * back to the end of the last record written whole, so no reader finds half of one */
+static void cut_back(dh_out *o, size_t wrote)
+{
+    struct stat st;
+    if (fstat(o->fd, &st) || !S_ISREG(st.st_mode)) return;
+    size_t whole = 0;
+    for (size_t i = 0; i < o->nends && o->ends[i] <= wrote; i++) whole = o->ends[i];
+    if (whole == wrote) return;
+    off_t at = lseek(o->fd, 0, SEEK_CUR);
+    if (at >= (off_t)(wrote - whole)) (void)!ftruncate(o->fd, at - (off_t)(wrote - whole));
+}
+
+int dh_out_flush(dh_out *o)
+{
+    if (o->failed) { errno = o->failed; return DH_OUT_WRITE; }
+    size_t w = 0;
+    while (w < o->done) {
+        ssize_t k = write(o->fd, o->buf + w, o->done - w);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            int e = k < 0 ? errno : EIO;
+            cut_back(o, w);
+            o->failed = e;
+            errno = e;
+            return DH_OUT_WRITE;
+        }
+        w += (size_t)k;
+    }
+    /* the record in the making (none at a record's end) moves to the front */
+    memmove(o->buf, o->buf + o->done, o->len - o->done);
+    o->len -= o->done;
+    o->done = 0;
+    o->nends = 0;
+    if (o->buf) o->buf[o->len] = 0;
+    return 0;
 }

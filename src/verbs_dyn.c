@@ -3,7 +3,6 @@
 #include "dyn.h"
 #include "records.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,15 +10,15 @@
 #include <unistd.h>
 
 /* what the dynamics verbs keep for a stream (ctx.dyn) */
-typedef struct {
+typedef struct dh_ws_dyn {
     dh_dyn *w;
     double *D, *C, *g, *cube, *v;         /* n*n, n*n, n, n^3, n */
     double *sim;                          /* 3n: q qd tau */
-} dynv;
+} dyn_ws;
 
 static void teardown_dyn(ctx *c)
 {
-    dynv *d = c->dyn;
+    dyn_ws *d = c->dyn;
     if (!d) return;
     dh_dyn_free(d->w);
     free(d->D);
@@ -40,7 +39,7 @@ static int setup_dyn(ctx *c)
         snprintf(c->err, sizeof c->err, "%s: %s", c->o->verb, msg);
         return 1;
     }
-    dynv *d = calloc(1, sizeof *d);
+    dyn_ws *d = calloc(1, sizeof *d);
     size_t nn = (size_t)n * n;
     if (d) {
         d->w = dh_dyn_alloc(m);
@@ -72,7 +71,7 @@ static int fail(ctx *c, int err)
 static int eval_dyn(ctx *c, const double *rec, dh_item *it)
 {
     const dh_model *m = c->m;
-    dynv *d = c->dyn;
+    dyn_ws *d = c->dyn;
     int n = m->nq, k = 0, st;
     const double *q = rec, *qd = rec + n;
     if ((st = dh_mass(m, q, c->o->rigid, d->w, d->D))) return fail(c, st);
@@ -91,7 +90,7 @@ static int eval_dyn(ctx *c, const double *rec, dh_item *it)
 static int eval_id(ctx *c, const double *rec, dh_item *it)
 {
     const dh_model *m = c->m;
-    dynv *d = c->dyn;
+    dyn_ws *d = c->dyn;
     int n = m->nq;
     if (c->o->lagrange) dh_inverse_lagrange(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v);
     else dh_inverse(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v);
@@ -104,7 +103,7 @@ static int eval_id(ctx *c, const double *rec, dh_item *it)
 static int eval_fd(ctx *c, const double *rec, dh_item *it)
 {
     const dh_model *m = c->m;
-    dynv *d = c->dyn;
+    dyn_ws *d = c->dyn;
     int n = m->nq, st;
     if ((st = dh_forward(m, rec, rec + n, rec + 2 * n, c->o->rigid, d->w, d->v))) return fail(c, st);
     it[0] = (dh_item){ .key = "qdd", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->v };
@@ -124,7 +123,9 @@ static int sim_emit(ctx *c, double t, const double *q, const double *qd, double 
         { .key = "energy", .kind = DH_ITEM_NUMBER, .x = E },
         { .key = "drift", .kind = DH_ITEM_NUMBER, .x = E - E0 },
     };
-    return c->emit(c, it, 5);
+    char where[48];
+    snprintf(where, sizeof where, "t = %g", t);
+    return c->emit(c, it, 5, where);
 }
 
 /* a state or torque record: numbers or configuration names, exactly want values */
@@ -149,7 +150,7 @@ static int run_sim(ctx *c)
 {
     const dh_model *m = c->m;
     const options *o = c->o;
-    dynv *d = c->dyn;
+    dyn_ws *d = c->dyn;
     int n = m->nq, st, per_step = o->torque && !strcmp(o->torque, "-");
     double *q = d->sim, *qd = q + n, *tau = qd + n;
     dh_reader rd;
@@ -159,7 +160,7 @@ static int run_sim(ctx *c)
     if (o->nvalues) {
         size_t len;
         char *line = dh_join_values(o->values, o->nvalues, &len);
-        if (!line) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_USAGE; }
+        if (!line) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
         int bad = sim_parse(c, line, len, q, 2 * n, 2, "command line", &blank);
         free(line);
         if (bad || blank) {
@@ -168,7 +169,7 @@ static int run_sim(ctx *c)
         }
     }
     if (!o->nvalues || per_step) {
-        if (dh_reader_init(&rd, STDIN_FILENO)) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_USAGE; }
+        if (dh_reader_init(&rd, STDIN_FILENO)) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
         have_reader = 1;
     }
     int status = 0;
@@ -203,7 +204,7 @@ static int run_sim(ctx *c)
     long every = o->every > 0 ? o->every : 1;
     double E0 = dh_energy(m, q, qd, o->rigid, d->w, NULL, NULL);
     if (!isfinite(E0)) { snprintf(c->err, sizeof c->err, "initial state: energy is not finite"); status = EXIT_RECORD; goto done; }
-    if (sim_emit(c, 0, q, qd, E0, E0)) { status = EXIT_USAGE; goto done; }
+    if ((status = sim_emit(c, 0, q, qd, E0, E0))) goto done;
     for (long i = 1; steps < 0 || i <= steps; i++) {
         if (per_step) {
             int r;
@@ -227,19 +228,27 @@ static int run_sim(ctx *c)
         }
         if (i % every && i != steps) continue;
         double E = dh_energy(m, q, qd, o->rigid, d->w, NULL, NULL);
-        if (sim_emit(c, i * dt, q, qd, E, E0)) { status = EXIT_USAGE; goto done; }
+        if ((status = sim_emit(c, i * dt, q, qd, E, E0))) goto done;
     }
 done:
     if (have_reader) dh_reader_free(&rd);
-    if (status == EXIT_USAGE && !c->err[0]) snprintf(c->err, sizeof c->err, "write error: %s", strerror(errno));
     return status;
 }
 
-const verb verb_dyn = { "dyn", 2, eval_dyn, setup_dyn, NULL,
-    "mass matrix D, Coriolis matrix C, gravity g; --christoffel adds c[i][j][k]" };
-const verb verb_id = { "id", 3, eval_id, setup_dyn, NULL,
-    "inverse dynamics tau = D qdd + C qd + g (+ friction)" };
-const verb verb_fd = { "fd", 3, eval_fd, setup_dyn, NULL,
-    "forward dynamics qdd = D^-1 (tau - C qd - g - friction)" };
-const verb verb_sim = { "sim", 2, NULL, setup_dyn, run_sim,
-    "RK4 trajectory t q qd energy drift from a state q qd" };
+const verb verb_dyn = { .name = "dyn", .groups = 2, .eval = eval_dyn, .setup = setup_dyn,
+    .summary = "mass matrix D, Coriolis matrix C, gravity g; --christoffel adds c[i][j][k]",
+    .opts = OPT_VALUES | OPT_CHRISTOFFEL | OPT_RIGID | OPT_LCM | OPT_ECHO,
+    .deg_groups = 2, .in = { "q", "qd" }, .lcm_type = DHL_DYNAMICS };
+const verb verb_id = { .name = "id", .groups = 3, .eval = eval_id, .setup = setup_dyn,
+    .summary = "inverse dynamics tau = D qdd + C qd + g (+ friction)",
+    .opts = OPT_VALUES | OPT_METHOD | OPT_RIGID | OPT_LCM | OPT_ECHO,
+    .deg_groups = 3, .in = { "q", "qd", "qdd" }, .lcm_type = DHL_DYNAMICS };
+/* torques stay as they are under --deg */
+const verb verb_fd = { .name = "fd", .groups = 3, .eval = eval_fd, .setup = setup_dyn,
+    .summary = "forward dynamics qdd = D^-1 (tau - C qd - g - friction)",
+    .opts = OPT_VALUES | OPT_RIGID | OPT_LCM | OPT_ECHO,
+    .deg_groups = 2, .in = { "q", "qd", "tau" }, .lcm_type = DHL_DYNAMICS };
+const verb verb_sim = { .name = "sim", .groups = 2, .setup = setup_dyn, .run = run_sim,
+    .summary = "RK4 trajectory t q qd energy drift from a state q qd",
+    .opts = OPT_VALUES | OPT_RIGID | OPT_SIM | OPT_LCM, .deg_groups = 2, .in = { "q", "qd" },
+    .lcm_type = DHL_RECORD };

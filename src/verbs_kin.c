@@ -57,7 +57,13 @@ static int eval_rank(ctx *c, const double *q, dh_item *it)
     return n;
 }
 
-const verb verb_info = { "info", 0, NULL, NULL, NULL, "the model as compiled: DH table, joints, chains, limits, configurations" };
-const verb verb_fk = { "fk", 1, eval_fk, NULL, NULL, "tool pose T (4x4); --all adds every link frame" };
-const verb verb_jac = { "jac", 1, eval_jac, NULL, NULL, "geometric Jacobian (6 x n) at the tool origin" };
-const verb verb_rank = { "rank", 1, eval_rank, NULL, NULL, "singular values, rank, manipulability, lost directions, null motions" };
+const verb verb_fk = { .name = "fk", .groups = 1, .eval = eval_fk,
+    .summary = "tool pose T (4x4); --all adds every link frame",
+    .opts = OPT_VALUES | OPT_ALL | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_POSE };
+const verb verb_jac = { .name = "jac", .groups = 1, .eval = eval_jac,
+    .summary = "geometric Jacobian (6 x n) at the tool origin",
+    .opts = OPT_VALUES | OPT_FRAME | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_JACOBIAN };
+const verb verb_rank = { .name = "rank", .groups = 1, .eval = eval_rank,
+    .summary = "singular values, rank, manipulability, lost directions, null motions",
+    .opts = OPT_VALUES | OPT_FRAME | OPT_TASK | OPT_TOL | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" },
+    .lcm_type = DHL_JACOBIAN };

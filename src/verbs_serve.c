@@ -141,4 +141,4 @@ static int run_serve(ctx *c)
 }
 
 const verb verb_serve = { "serve", 0, NULL, setup_serve, run_serve,
-                          "serve ROBOT VERB: answer LCM joint states with VERB's results" };
+                          "serve ROBOT VERB: answer LCM joint states with VERB's results", .opts = OPT_SERVE };

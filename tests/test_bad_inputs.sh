@@ -210,7 +210,7 @@ cmd | - | jac tests/bad/good_limits.dh 0 0 --frame=world | 2 | dhsolve: --frame 
 cmd | - | fk tests/bad/good_limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
 cmd | - | jac tests/bad/good_limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --task and --tol apply to rank only\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --tol applies to rank and scan only\nTry 'dhsolve --help' for more information.
 cmd | - | info tests/bad/good_limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
 cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more information.
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
