@@ -69,7 +69,11 @@ static int read_target(ctx *c, const ik_ws *w, const double *v, dh_frame *t)
     }
     if (w->pose_n == 7) {
         memcpy(t->p, v, sizeof t->p);
-        if (dhu_quat_to_rot(v + 3, t->R)) { snprintf(c->err, sizeof c->err, "the quaternion is zero"); return 1; }
+        /* scaled by its largest component first: 1e300 squared is no zero */
+        double big = 0, qn[4];
+        for (int k = 0; k < 4; k++) big = fmax(big, fabs(v[3 + k]));
+        for (int k = 0; k < 4; k++) qn[k] = big > 0 ? v[3 + k] / big : 0;
+        if (dhu_quat_to_rot(qn, t->R)) { snprintf(c->err, sizeof c->err, "the quaternion is zero"); return 1; }
         return 0;
     }
     for (int i = 0; i < 3; i++) {

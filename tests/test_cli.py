@@ -169,4 +169,145 @@ check(r.returncode == 2 and "write error" in r.stderr, "write to a full disk: ex
 r = subprocess.run(f"yes 0.1 0.2 0.3 0.4 0.5 0.6 | head -200000 | {BIN} fk robots/ur5.dh | head -1",
                    shell=True, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 check(len(r.stdout.splitlines()) == 1 and r.stderr == "", "a reader that leaves early ends dhsolve quietly")
+# ---- issue 17: whole records on every stop, errors named for what they are ----
+import resource
+import signal
+import time
+
+TMPD = tempfile.mkdtemp(prefix="dhcli.")
+
+
+def robot_file(name, text):
+    path = os.path.join(TMPD, name + ".dh")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def whole_lines(text, fields):
+    """every line complete: ends in a newline, each with the count of numbers of a record"""
+    return text.endswith("\n") and all(len(l.split()) == fields for l in text.splitlines())
+
+
+# F3: SIGINT or SIGTERM finishes the record in hand, writes every finished one, exits 128+N
+for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
+    with tempfile.TemporaryFile("w+") as out:
+        p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"],
+                             cwd=ROOT, stdout=out, stderr=subprocess.PIPE, text=True)
+        time.sleep(1.0)
+        p.send_signal(sig)
+        err = p.communicate()[1]
+        out.seek(0)
+        text = out.read()
+    check(p.returncode == want and text != "" and whole_lines(text, 7) and err == "",
+          f"sim stopped by {sig.name}: whole records only, exit {want}", (p.returncode, text[-80:], err))
+# a stream waiting for input stops at once, its finished records written
+p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subprocess.PIPE,
+                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+p.stdin.write("0 0\n0.1 0.2\n")
+p.stdin.flush()
+time.sleep(0.5)
+p.send_signal(signal.SIGTERM)
+try:
+    o, e = p.communicate(timeout=5)
+except subprocess.TimeoutExpired:
+    p.kill()
+    o, e = p.communicate()
+check(p.returncode == 143 and whole_lines(o, 16) and len(o.splitlines()) == 2,
+      "fk waiting on stdin: SIGTERM writes both records and exits 143", (p.returncode, o, e))
+
+# F6: a bad --torque says what is wrong with it, whatever stdout is
+r = run(["sim", "robots/planar2.dh", "0", "0", "0", "0", "--torque", "1"])
+check(r.returncode == 2 and r.stderr == "dhsolve: --torque: expected 2 values, got 1\n",
+      "sim: a bad --torque is named (no stale 'Inappropriate ioctl')", r.stderr)
+
+# F8: run verbs make the stream's non-finite check: no inf or nan in the output, exit 1
+heavy = robot_file("heavy", "format 1\nrobot heavy\nconvention standard\ngravity 0 0 -9.81\n"
+                   "link q1 0 0 0\nbody 1 1e307 0 0 0 0 0 0 0 0 0\n")
+r = run(["sim", heavy, "0", "0", "--time", "2", "--every", "200"])
+check(r.returncode == 1 and "inf" not in r.stdout and "nan" not in r.stdout and
+      r.stderr == "t = 0.6: energy is not finite: the robot's numbers overflow a double here\n",
+      "sim: an energy that overflows is a bad record, not inf in the output", r.stdout + r.stderr)
+far = robot_file("far", "format 1\nrobot far\nconvention standard\nlink q1+1e308 0 0 0\nlink q2+1e308 0 0 0\n")
+r = run(["scan", far, "0", "0"])
+check(r.returncode == 1 and r.stdout == "" and
+      r.stderr == "sample 1: p is not finite: the robot's numbers overflow a double here\n",
+      "scan: a tool position that overflows is a bad record", r.stdout + r.stderr)
+
+
+# F12: a file that cannot grow (RLIMIT_FSIZE, EFBIG; SIGXFSZ ignored) is cut back to whole records
+def small_file_limit(limit):
+    def f():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return f
+
+
+recs = "".join(f"0.{k} 0.2 0.3 0.4 0.5 0.6\n" for k in range(1, 10)) * 300
+full = run(["fk", "robots/ur5.dh"], recs).stdout
+with tempfile.TemporaryFile("w+") as out:
+    p = subprocess.run([BIN, "fk", "robots/ur5.dh"], input=recs, cwd=ROOT, stdout=out, stderr=subprocess.PIPE,
+                       text=True, preexec_fn=small_file_limit(100000))
+    out.seek(0)
+    text = out.read()
+check(p.returncode == 2 and p.stderr == "dhsolve: write error: File too large\n" and 0 < len(text) <= 100000
+      and whole_lines(text, 16) and full.startswith(text),
+      "a write that fails mid-record (EFBIG) leaves the file at the last whole record", (p.stderr, len(text), text[-60:]))
+
+
+
+def sh(cmd):
+    """a shell command's result; a hang is killed after 10 s and reads as status -9"""
+    try:
+        return subprocess.run(cmd, shell=True, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, timeout=10)
+    except subprocess.TimeoutExpired:
+        return subprocess.CompletedProcess(cmd, -9, "", "(killed after 10 s)")
+
+
+# F13: closed standard descriptors are not taken by LCM's pipe; a closed stdout is still a write error
+r = sh(f"exec {BIN} fk robots/planar2.dh 0 0 --lcm memq:// <&- >&-")
+check(r.returncode == 2 and r.stderr == "dhsolve: write error: Bad file descriptor\n",
+      "stdin and stdout closed with --lcm: write error, not output into LCM's pipe", r.stderr)
+r = sh(f"exec {BIN} fk robots/planar2.dh --lcm memq:// <&-")
+check(r.returncode == 2 and r.stdout == "" and r.stderr == "dhsolve: <stdin>: read error: Bad file descriptor\n",
+      "stdin closed with --lcm: a read error, not a hang on LCM's pipe", r.stderr)
+
+# F16: text info prints an expression of any length
+terms = " + ".join(f"1.2345678901234567*q{k}" for k in range(1, 9))
+longx = robot_file("longx", "format 1\nrobot longx\nconvention standard\n" +
+                   "".join(f"link 0 0.1 0 q{k}\n" for k in range(1, 9)) + f"link 0 0.1 0 {terms}\n")
+r = run(["info", longx, "-f", "plain"])
+check(r.returncode == 0 and len(terms) > 180 and f" {terms}\n" in r.stdout,
+      "info: a 189-character joint expression prints whole", r.stdout[-400:])
+
+# F18: --help and --version to a full disk are write errors; a huge quaternion is no zero;
+# out of memory while composing a record says so
+for a in (["--help"], ["--version"]):
+    r = sh(f"{BIN} {a[0]} > /dev/full")
+    check(r.returncode == 2 and r.stderr == "dhsolve: write error: No space left on device\n",
+          f"{a[0]} to a full disk: write error, exit 2", r.stderr)
+unit = run(["ik", "robots/ur5.dh", "--pose", "quat", "0.3", "0.1", "0.2", "1", "0", "0", "0"])
+huge = run(["ik", "robots/ur5.dh", "--pose", "quat", "0.3", "0.1", "0.2", "1e300", "0", "0", "0"])
+check(huge.returncode == 0 and huge.stdout == unit.stdout and unit.stdout != "",
+      "ik: a quaternion of 1e300 is the same rotation as 1, not 'zero'", huge.stderr)
+big = robot_file("big128", "format 1\nrobot big128\nconvention standard\n" +
+                 "".join(f"link 0 0.01 0 q{k}\n" for k in range(1, 129)) +
+                 "".join(f"body {k} 1 0 0 0 0.01 0.01 0.01 0 0 0\n" for k in range(1, 129)))
+rec = " ".join(["0.1"] * 256)
+
+
+def as_limit(limit):
+    return lambda: resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
+seen = set()
+for mb in range(40, 400, 8):
+    p = subprocess.run([BIN, "dyn", big, "--christoffel", "--limits", "ignore"], input=rec + "\n", cwd=ROOT,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=as_limit(mb << 20))
+    seen.add(p.stderr.strip())
+    if p.returncode == 0:
+        break
+check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
+      "out of memory while composing a record is 'out of memory', not a write error", seen)
 print(f"1..{n}")
