@@ -150,7 +150,7 @@ PY    := .venv/bin/python
 .PHONY: plots
 plots: $(BIN) .venv/.stamp-plots
 	@mkdir -p $(PLOTS)
-	./$(BIN) scan robots/ur5.dh home --range q2=-180:180 --range q3=-180:180 --grid 241 --deg --tol 1e-3 --format csv \
+	./$(BIN) scan robots/ur5.dh home --range q2=-3.141592653589793:3.141592653589793 --range q3=-3.141592653589793:3.141592653589793 --grid 241 --tol 1e-3 --format csv \
 	  | $(PY) scripts/plot_manipulability.py -o $(PLOTS)/manipulability.png
 	./$(BIN) scan robots/ur5.dh --samples 30000 --tol 1e-3 --format csv \
 	  | $(PY) scripts/plot_workspace.py -o $(PLOTS)/workspace.png --title "UR5 workspace"

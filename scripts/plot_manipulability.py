@@ -4,8 +4,10 @@
 Reads a `dhsolve scan ... --grid N --format csv` stream (standard input or FILE) in which
 exactly two coordinates vary, and writes a PNG:
 
-    dhsolve scan robots/ur5.dh home --range q2=-180:180 --range q3=-180:180 \
-        --grid 241 --deg --tol 1e-3 --format csv | scripts/plot_manipulability.py -o map.png
+    dhsolve scan robots/ur5.dh home --range q2=-3.141592653589793:3.141592653589793 --range q3=-3.141592653589793:3.141592653589793 \
+        --grid 241 --tol 1e-3 --format csv | scripts/plot_manipulability.py -o map.png
+
+(q in radians: without --deg, which would print q in degrees)
 
 The colour is the manipulability |det J| (log scale); the samples that scan classified
 singular at its --tol are drawn over it, one colour per class (wrist, elbow, shoulder).

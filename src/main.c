@@ -8,6 +8,7 @@
 #include "rank.h"
 #include "records.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -356,7 +357,7 @@ static void check_options(const options *o, const verb *v, const verb *target)
         int n = verbs_with(s->verbs, list, sizeof list);
         const char *hint = s->hint && !strcmp(name, "ik") ? s->hint : NULL;
         /* an option most verbs take: say which one it is not for */
-        if (2 * n > (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
+        if (n + 2 >= (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
@@ -575,6 +576,17 @@ static void stdin_where(char *w, long line)
 static int run_record(ctx *c, const verb *v, const double *rec, const char *where)
 {
     const dh_model *m = c->m;
+    /* a revolute value beyond a turn without --deg is most likely degrees: say so once */
+    int q0 = v->lead ? S.lead : 0;
+    if (!c->o->deg && !S.deg_warned && !c->target && c->nvals >= q0 + m->nq)
+        for (int q = 0; q < m->nq; q++)
+            if (m->q_revolute[q] && fabs(rec[q0 + q]) > 2 * M_PI) {
+                char x[40];
+                dhio_format(rec[q0 + q], x);
+                record_msg(c, "%s: warning: q%d = %s looks like degrees; add --deg\n", where, q + 1, x);
+                S.deg_warned = 1;
+                break;
+            }
     if (c->o->limits != LIMITS_IGNORE && !v->lead)
         for (int q = 0; q < m->nq; q++) {
             if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
@@ -641,13 +653,40 @@ static int parse_and_run(ctx *c, const char *line, size_t len, const char *where
     return run_record(c, S.v, S.rec, where);
 }
 
-/* records from stdin to the end (or the first bad one without --keep-going) */
+static int is_sep(char ch) { return ch == ' ' || ch == '\t' || ch == ','; }
+
+/* a csv header (pandas writes one: q1,q2 or t,q1,...): every field a name, one at least
+ * ending in a digit (so "pi pi" is a record), none a configuration of the robot */
+static int is_header(const dh_model *m, const char *s, size_t len)
+{
+    const char *p = s, *e = s + len;
+    int numbered = 0;
+    for (;;) {
+        while (p < e && is_sep(*p)) p++;
+        if (p == e) return numbered;
+        const char *t = p;
+        if (!isalpha((unsigned char)*p) && *p != '_') return 0;
+        while (p < e && (isalnum((unsigned char)*p) || *p == '_')) p++;
+        if (p < e && !is_sep(*p)) return 0;
+        char name[DH_NAME_MAX];
+        size_t tl = (size_t)(p - t);
+        if (tl < sizeof name) {
+            memcpy(name, t, tl);
+            name[tl] = 0;
+            if (dh_config_find(m, name) >= 0) return 0;
+        }
+        numbered |= isdigit((unsigned char)p[-1]) != 0;
+    }
+}
+
+/* records from stdin to the end (or the first bad one without --keep-going); a csv
+ * header as the first line that is not blank is skipped */
 static int stream_stdin(ctx *c)
 {
     dh_reader rd;
     if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_SYSTEM, "out of memory");
     char where[64];
-    int status = 0;
+    int status = 0, first = 1;
     for (;;) {
         if (wait_input(&rd)) break;
         const char *line;
@@ -659,7 +698,11 @@ static int stream_stdin(ctx *c)
         if (r == DH_READ_TOOLONG) {
             record_msg(c, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
             bad = 1;
+        } else if (first && is_header(c->m, line, len)) {
+            first = 0;
+            continue;
         } else bad = parse_and_run(c, line, len, where, &blank);
+        if (!blank) first = 0;
         if (bad) {
             status = EXIT_RECORD;
             if (!c->o->keep_going) break;

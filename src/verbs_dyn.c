@@ -251,4 +251,4 @@ const verb verb_fd = { .name = "fd", .groups = 3, .eval = eval_fd, .setup = setu
 const verb verb_sim = { .name = "sim", .groups = 2, .setup = setup_dyn, .run = run_sim,
     .summary = "RK4 trajectory t q qd energy drift from a state q qd",
     .opts = OPT_VALUES | OPT_RIGID | OPT_SIM | OPT_LCM, .deg_groups = 2, .in = { "q", "qd" },
-    .lcm_type = DHL_RECORD };
+    .deg_out = { "q", "qd" }, .lcm_type = DHL_RECORD };

@@ -150,4 +150,4 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
 const verb verb_ik = { .name = "ik", .groups = 1, .eval = eval_ik, .setup = setup_ik,
     .summary = "joint values for a tool pose (fk's 16 numbers [+ seed q]): q ok residual iterations",
     .opts = OPT_VALUES | OPT_TASK | OPT_IK | OPT_SEED | OPT_LCM, .lead = LEAD_POSE, .optional = 1,
-    .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_RECORD };
+    .deg_groups = 1, .in = { "q" }, .deg_out = { "q" }, .lcm_type = DHL_RECORD };

@@ -176,5 +176,5 @@ static int run_scan(ctx *c)
 
 const verb verb_scan = { .name = "scan", .setup = setup_scan, .run = run_scan,
     .summary = "sample the joint space: q manipulability sigma_min rank class tool position",
-    .opts = OPT_VALUES | OPT_TASK | OPT_TOL | OPT_SEED | OPT_SCAN | OPT_LCM,
+    .opts = OPT_VALUES | OPT_TASK | OPT_TOL | OPT_SEED | OPT_SCAN | OPT_LCM, .deg_out = { "q" },
     .lcm_type = DHL_RECORD };

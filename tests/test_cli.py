@@ -310,4 +310,71 @@ for mb in range(40, 400, 8):
         break
 check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
       "out of memory while composing a record is 'out of memory', not a write error", seen)
+# ---- streams (issue 10 item 12): --echo, a csv header in the input, --deg out ----
+fk = run(["fk", "robots/planar2.dh", "0.1", "0.2"]).stdout
+r = run(["fk", "robots/planar2.dh", "0.1", "0.2", "--echo"])
+check(r.returncode == 0 and r.stdout == "0.1 0.2 " + fk, "--echo plain: the input numbers, then the answer's", r.stdout)
+r = run(["fd", "robots/planar2.dh", "--echo", "-f", "csv"], "0.1 0.2 0.3 0.4 1 2\n")
+lines = r.stdout.splitlines() + ["", ""]
+check(lines[0].split(",")[:7] == ["q1", "q2", "qd1", "qd2", "tau1", "tau2", "qdd1"] and
+      lines[1].split(",")[:6] == ["0.1", "0.2", "0.3", "0.4", "1", "2"],
+      "--echo csv: input columns named by the verb's record (fd: q qd tau) first", r.stdout)
+r = run(["dyn", "robots/planar2.dh", "--echo", "-f", "json", "--deg", "30", "60", "1", "2"])
+o = json.loads(r.stdout or "{}")
+plain_dyn = json.loads(run(["dyn", "robots/planar2.dh", "-f", "json", "--deg", "30", "60", "1", "2"]).stdout)
+check(list(o)[:1] == ["in"] and o["in"] == {"q": [30, 60], "qd": [1, 2]} and {k: v for k, v in o.items() if k != "in"} == plain_dyn,
+      "--echo json: an 'in' object of the input as typed, then the answer's keys", r.stdout)
+r = run(["ik", "robots/planar2.dh", "--echo", "1", "0", "0", "1"])
+check(r.returncode == 2 and "--echo applies to fk, jac, rank, dyn, id and fd only" in r.stderr,
+      "--echo on ik: a usage error naming the verbs it applies to", r.stderr)
+rows = "0.1,0.2\n0.3,0.4\n"
+want = run(["jac", "robots/planar2.dh"], rows).stdout
+for header in ["q1,q2\n", "\n# from pandas\nq1,q2\n", "t q1 q2\n"]:
+    r = run(["jac", "robots/planar2.dh"], header + rows)
+    check(r.returncode == 0 and r.stdout == want and r.stderr == "", f"a csv header line {header.strip()!r} is skipped", r.stderr)
+r = run(["jac", "robots/planar2.dh"], "0.1,0.2\nq1,q2\n")
+check(r.returncode == 1 and "<stdin>:2: not a number or a configuration" in r.stderr,
+      "only the first line can be a header: a later one is a bad record", r.stderr)
+r = run(["fk", "robots/ur5.dh"], "home\n")
+check(r.returncode == 0 and r.stdout == run(["fk", "robots/ur5.dh", "home"]).stdout,
+      "a configuration name as the first line is a record, not a header")
+# --deg also for the joint values a verb prints
+rad = [float(x) for x in run(["ik", "robots/planar2.dh", "--pose", "position", "1", "0.5", "0"]).stdout.split()]
+deg = [float(x) for x in run(["ik", "robots/planar2.dh", "--pose", "position", "1", "0.5", "0", "--deg"]).stdout.split()]
+check(all(abs(d - math.degrees(a)) < 1e-9 for a, d in zip(rad[:2], deg[:2])) and deg[2:] == rad[2:],
+      "ik --deg: q out in degrees, the rest as it was", (rad, deg))
+sr = [float(x) for x in run(["sim", "robots/planar2.dh", "0.5", "0.2", "0.1", "0", "--steps", "3"]).stdout.split()]
+sd = [float(x) for x in run(["sim", "robots/planar2.dh", *[repr(math.degrees(x)) for x in (0.5, 0.2, 0.1, 0)],
+                             "--steps", "3", "--deg"]).stdout.split()]
+check(len(sr) == len(sd) == 28 and all(abs(sd[7 * k + i] - math.degrees(sr[7 * k + i])) < 1e-9 for k in range(4) for i in range(1, 5))
+      and all(abs(sd[7 * k + i] - sr[7 * k + i]) < 1e-9 for k in range(4) for i in (0, 5, 6)),
+      "sim --deg: q and qd in degrees; t, energy, drift as they were")
+r = run(["scan", "robots/planar2.dh", "--range", "q1=0:90", "--range", "q2=45", "--grid", "3", "--deg"])
+check([l.split()[:2] for l in r.stdout.splitlines()] == [["0", "45"], ["45", "45"], ["90", "45"]],
+      "scan --deg: q in degrees", r.stdout)
+
+# the first revolute value beyond a turn without --deg: one warning a stream, output unchanged
+r = run(["rank", "robots/arm6.dh", "10", "20", "30", "40", "0", "60"])
+q = [repr(x) for x in (10.0, 20.0, 30.0, 40.0, 0.0, 60.0)]
+check(r.returncode == 0 and r.stderr == "command line: warning: q1 = 10 looks like degrees; add --deg\n" and
+      r.stdout == run(["rank", "robots/arm6.dh", "--limits", "ignore"], " ".join(q) + "\n").stdout,
+      "rank in degrees without --deg: a warning, the output as it was", r.stderr)
+r = run(["fk", "robots/planar2.dh"], "0 0\n0 90\n45 0\n")
+check(r.returncode == 0 and r.stderr == "<stdin>:2: warning: q2 = 90 looks like degrees; add --deg\n"
+      and len(r.stdout.splitlines()) == 3, "a stream warns once, at its first such record", r.stderr)
+check(run(["fk", "robots/planar2.dh", "--deg", "0", "90"]).stderr == "" and
+      run(["fk", "robots/ppp.dh", "0", "0", "30"]).stderr == "",
+      "no warning with --deg, nor for a prismatic coordinate")
+
+# info in every format: pretty and plain the text, json one object, csv the DH table
+text = run(["info", "robots/ur5.dh", "-f", "plain"]).stdout
+r = run(["info", "robots/ur5.dh", "-f", "csv"])
+rows = r.stdout.splitlines()
+js = json.loads(run(["info", "robots/ur5.dh", "-f", "json"]).stdout)
+check(run(["info", "robots/ur5.dh", "-f", "pretty"]).stdout == text and text.startswith("robot       ur5\n"),
+      "info pretty and plain: the same text tables")
+check(rows[0] == "link,chain,type,d,a,alpha,theta,joint,mass,com_x,com_y,com_z" and len(rows) == 1 + len(js["links"])
+      and all(float(l.split(",")[4]) == js["links"][i]["a"] and float(l.split(",")[5]) == js["links"][i]["alpha"]
+              and l.split(",")[7] == f"q{i + 1}" for i, l in enumerate(rows[1:])),
+      "info csv: one row a link with json's numbers and the joint expression", r.stdout)
 print(f"1..{n}")

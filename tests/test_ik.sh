@@ -137,11 +137,11 @@ awk -v a="$p" '{ split(a, w, " "); for (k = 1; k <= 3; k++) { d = $k - w[k]; if 
 out=$("$D" ik "$U" $(cat "$T/home") home)
 check "$(echo "$out" | cut -d' ' -f7,9)" "1 0" "a seed at the solution: ok in 0 iterations"
 check "$(echo "$out" | cut -d' ' -f1-6)" "0 -1.5707963267948966 1.5707963267948966 -1.5707963267948966 -1.5707963267948966 0" "... and q is the seed"
-# home is 0 -90 90 -90 -90 0 (deg); a seed a degree off converges to it, q in radians
+# home is 0 -90 90 -90 -90 0 (deg); a seed a degree off converges to it, q out in degrees too
 out=$("$D" ik "$U" $(cat "$T/home") 1 -89 89 -91 -90 1 --deg)
-echo "$out" | awk '{ h = atan2(1, 0); w[1] = 0; w[2] = -h; w[3] = h; w[4] = -h; w[5] = -h; w[6] = 0;
-                     for (k = 1; k <= 6; k++) { d = $k - w[k]; if (d * d > 1e-18) exit 1 }; exit !($7 == 1) }' \
-    && ok "--deg: the seed in degrees, q out in radians, the solution next to the seed" || not_ok "--deg seed" "got $out"
+echo "$out" | awk '{ w[1] = 0; w[2] = -90; w[3] = 90; w[4] = -90; w[5] = -90; w[6] = 0;
+                     for (k = 1; k <= 6; k++) { d = $k - w[k]; if (d * d > 1e-14) exit 1 }; exit !($7 == 1) }' \
+    && ok "--deg: the seed in degrees, q out in degrees, the solution next to the seed" || not_ok "--deg seed" "got $out"
 a=$("$D" ik "$U" < "$T/T" 2>/dev/null | md5sum)
 b=$("$D" ik "$U" < "$T/T" 2>/dev/null | md5sum)
 check "$a" "$b" "the same input gives the same output (fixed seed)"

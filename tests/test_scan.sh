@@ -26,7 +26,8 @@ rc=$?; cat "$T/msg"
 [ $rc -eq 0 ] && ok "manipulability = |det J| = the closed form at 2000 random samples" || not_ok "manipulability = the closed form"
 
 # ---- exact singularities on a grid (default tol 1e-10): singular <=> a factor vanishes ----
-"$D" scan "$U" qz --range q2=-180:180 --range q3=-180:180 --range q4=-180:180 --range q5=-180:180 --grid 9 --deg > "$T/grid"
+P=3.141592653589793
+"$D" scan "$U" qz --range q2=-$P:$P --range q3=-$P:$P --range q4=-$P:$P --range q5=-$P:$P --grid 9 > "$T/grid"
 check "$(wc -l < "$T/grid" | tr -d ' ')" 6561 "a 9-point grid over four coordinates is 6561 samples"
 awk "$FACTORS"'{ sing = $9 < 6; zero = (s5 < 1e-9) + (s3 < 1e-9) + (sh < 1e-9) > 0
        if (sing != zero) bad++
