@@ -86,6 +86,7 @@ struct dh_dyn {
     double *g, *b, *f;      /* (n) gravity, right-hand side, friction */
     double *qs, *vs, *a, *accq, *accv;  /* (n) runge-kutta stages */
     double h, sv[4];        /* revolute step 2^-10; sin h, 1 - cos h, sin 2h, 1 - cos 2h */
+    dhe_ws *la;             /* the LDLT's storage beyond DHE_SMALL coordinates */
 };
 
 const char *dh_dyn_strerror(int err)
@@ -182,6 +183,7 @@ void dh_dyn_free(dh_dyn *w)
 {
     if (!w) return;
     dh_kin_free(w->kin);
+    dhe_ws_free(w->la);
     free(w->jlink);
     free(w->jpri);
     free(w->lc);
@@ -211,7 +213,8 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     /* one block for the doubles */
     size_t nd = 15 * (size_t)L + 3 * (size_t)nc + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
-    if (!w->kin || !w->jlink || !w->jpri || !w->lc) {
+    w->la = dhe_ws_alloc(n, DHE_SPD);
+    if (!w->kin || !w->jlink || !w->jpri || !w->lc || !w->la) {
         dh_dyn_free(w);
         return NULL;
     }
@@ -1023,7 +1026,7 @@ int dh_forward(const dh_model *m, const double *q, const double *qd, const doubl
     for (int k = 0; k < n; k++) w->b[k] = (tau ? tau[k] : 0) - w->b[k];
     if (!all_finite(n, q) || !all_finite(n * n, w->D) || !all_finite(n, qd) || !all_finite(n, w->b))
         return DH_DYN_NONFINITE;
-    if (dhe_spd_solve(n, w->D, w->b, qdd)) return DH_DYN_SINGULAR;
+    if (dhe_spd_solve(n, w->D, w->b, qdd, w->la)) return DH_DYN_SINGULAR;
     return all_finite(n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
 }
 

@@ -1,53 +1,133 @@
 // la_eigen.cpp - the only user of Eigen; a C API that never throws.
-// every matrix has a compile-time maximum size (6 task rows, DH_MAX_Q coordinates), so
-// Eigen keeps it on the stack: no heap allocation per call, as the per-record loop needs.
+// up to DHE_SMALL coordinates a matrix has that fixed maximum size and stays on the stack
+// (a few KB a call); beyond, it is dynamic and preallocated in the caller's dhe_ws, and
+// Eigen's decompositions reuse that storage. the SVD is always the dynamic one in the
+// workspace: a fixed-size JacobiSVD doubles this file's compile time (both QR
+// preconditioners instantiated again) and runs no faster. no call allocates, as the
+// per-record loop needs.
+// the fixed maximum is 8, not 6: at 8 and above Eigen takes the same product kernels as
+// for dynamic sizes, so both paths give the bits the old 128-size shim gave.
 #include "la.h"
-#include "model.h"
 
 #include <Eigen/Dense>
+#include <limits>
+#include <new>
 
 namespace {
-constexpr int N = DH_MAX_Q;
-using Task = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, 6, N>;
-using Sq = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
-using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, N, 1>;
+constexpr int S = DHE_SMALL;
+using SqS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, S, S>;
+using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, S, 1>;
+using TaskD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using SqD = Eigen::MatrixXd;
+using VecD = Eigen::VectorXd;
 using RowMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 using RowMapM = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+constexpr unsigned SVD_FULL = Eigen::ComputeFullU | Eigen::ComputeFullV;
+
+// JacobiSVD keeps its storage only for one shape: one per task row count
+struct SvdSlot {
+    TaskD a;
+    Eigen::JacobiSVD<TaskD> svd;
+    SvdSlot(int m, int n) : a(m, n), svd(m, n, SVD_FULL) {}
+};
 }
 
-extern "C" int dhe_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
+struct dhe_ws {
+    int n, what;
+    SvdSlot *svd[6] = {};
+    SqD *a = nullptr;
+    VecD *b = nullptr, *x = nullptr;
+    Eigen::LDLT<SqD> *ldlt = nullptr;
+};
+
+extern "C" void dhe_ws_free(dhe_ws *ws)
 {
-    if (m < 1 || m > 6 || n < 1 || n > N) return 1;
+    if (!ws) return;
+    for (SvdSlot *s : ws->svd) delete s;
+    delete ws->a; delete ws->b; delete ws->x; delete ws->ldlt;
+    delete ws;
+}
+
+extern "C" dhe_ws *dhe_ws_alloc(int n, int what)
+{
+    dhe_ws *ws = new (std::nothrow) dhe_ws;
+    if (!ws) return nullptr;
+    ws->n = n;
+    ws->what = what;
     try {
-        Task a = RowMap(A, m, n);
+        if (what & DHE_SVD)
+            for (int m = 1; m <= 6; m++) ws->svd[m - 1] = new SvdSlot(m, n);
+        if ((what & DHE_SPD) && n > S) {
+            ws->a = new SqD(n, n);
+            ws->b = new VecD(n);
+            ws->x = new VecD(n);
+            ws->ldlt = new Eigen::LDLT<SqD>(n);
+        }
+        return ws;
+    } catch (...) {
+        dhe_ws_free(ws);
+        return nullptr;
+    }
+}
+
+namespace {
+template <class Svd>
+void svd_out(const Svd &svd, int m, int n, double *sigma, double *U, double *V)
+{
+    int k = m < n ? m : n;
+    for (int i = 0; i < k; i++) sigma[i] = svd.singularValues()(i);
+    RowMapM(U, m, m) = svd.matrixU();
+    RowMapM(V, n, n) = svd.matrixV();
+}
+
+// ldlt accepts semi-definite matrices: require strictly positive pivots, relative to the
+// largest and above the smallest normal double (where Eigen's solve stops dividing)
+template <class Ldlt>
+bool ldlt_definite(const Ldlt &ldlt)
+{
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+    auto d = ldlt.vectorD();
+    double dmax = d.cwiseAbs().maxCoeff(), dmin = d.minCoeff();
+    return dmax > 0 && dmin > dmax * 1e-14 && dmin > std::numeric_limits<double>::min();
+}
+}
+
+extern "C" int dhe_svd(int m, int n, const double *A, double *sigma, double *U, double *V, dhe_ws *ws)
+{
+    if (m < 1 || m > 6 || n < 1) return 1;
+    try {
         // full V is n x n: the right null space is what rank reports
-        Eigen::JacobiSVD<Task> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        int k = m < n ? m : n;
-        for (int i = 0; i < k; i++) sigma[i] = svd.singularValues()(i);
-        RowMapM(U, m, m) = svd.matrixU();
-        RowMapM(V, n, n) = svd.matrixV();
+        if (!ws || ws->n != n || !ws->svd[m - 1]) return 1;
+        SvdSlot &s = *ws->svd[m - 1];
+        s.a = RowMap(A, m, n);
+        s.svd.compute(s.a, SVD_FULL);
+        svd_out(s.svd, m, n, sigma, U, V);
         return 0;
     } catch (...) {
         return 1;
     }
 }
 
-extern "C" int dhe_spd_solve(int n, const double *A, const double *b, double *x)
+extern "C" int dhe_spd_solve(int n, const double *A, const double *b, double *x, dhe_ws *ws)
 {
-    if (n < 1 || n > N) return 1;
+    if (n < 1) return 1;
     try {
-        Sq a = RowMap(A, n, n);
-        Eigen::LDLT<Sq> ldlt(a);
-        if (ldlt.info() != Eigen::Success || !ldlt.isPositive())
-            return 1;
-        // ldlt accepts semi-definite matrices: require a strictly positive pivot
-        auto d = ldlt.vectorD();
-        double dmax = d.cwiseAbs().maxCoeff();
-        if (!(dmax > 0) || d.minCoeff() <= dmax * 1e-14)
-            return 1;
-        Vec bb = Eigen::Map<const Eigen::VectorXd>(b, n);
-        Vec xx = ldlt.solve(bb);
-        Eigen::Map<Eigen::VectorXd>(x, n) = xx;
+        if (n <= S) {
+            SqS a = RowMap(A, n, n);
+            Eigen::LDLT<SqS> ldlt(a);
+            if (!ldlt_definite(ldlt)) return 1;
+            VecS bb = Eigen::Map<const Eigen::VectorXd>(b, n);
+            VecS xx = ldlt.solve(bb);
+            Eigen::Map<Eigen::VectorXd>(x, n) = xx;
+            return 0;
+        }
+        if (!ws || ws->n != n || !ws->ldlt) return 1;
+        *ws->a = RowMap(A, n, n);
+        ws->ldlt->compute(*ws->a);
+        if (!ldlt_definite(*ws->ldlt)) return 1;
+        *ws->b = Eigen::Map<const Eigen::VectorXd>(b, n);
+        *ws->x = ws->ldlt->solve(*ws->b);
+        Eigen::Map<Eigen::VectorXd>(x, n) = *ws->x;
         return 0;
     } catch (...) {
         return 1;
@@ -56,10 +136,10 @@ extern "C" int dhe_spd_solve(int n, const double *A, const double *b, double *x)
 
 extern "C" int dhe_sym_eig(int n, const double *A, double *w)
 {
-    if (n < 1 || n > N) return 1;
+    if (n < 1 || n > S) return 1;
     try {
-        Sq a = RowMap(A, n, n);
-        Eigen::SelfAdjointEigenSolver<Sq> es(a, Eigen::EigenvaluesOnly);
+        SqS a = RowMap(A, n, n);
+        Eigen::SelfAdjointEigenSolver<SqS> es(a, Eigen::EigenvaluesOnly);
         if (es.info() != Eigen::Success) return 1;
         for (int i = 0; i < n; i++) w[i] = es.eigenvalues()(i);
         return 0;

@@ -1,6 +1,5 @@
 /* rank.c - SVD of the task rows of J and what it means. */
 #include "rank.h"
-#include "la.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -20,7 +19,8 @@ dh_rank *dh_rank_alloc(int nq)
     r->V = calloc(n * n, sizeof(double));
     r->lost = calloc(36, sizeof(double));
     r->null = calloc(n * n, sizeof(double));
-    if (!r->Jt || !r->sigma || !r->U || !r->V || !r->lost || !r->null) { dh_rank_free(r); return NULL; }
+    r->la = dhe_ws_alloc(nq, DHE_SVD);
+    if (!r->Jt || !r->sigma || !r->U || !r->V || !r->lost || !r->null || !r->la) { dh_rank_free(r); return NULL; }
     return r;
 }
 
@@ -28,6 +28,7 @@ void dh_rank_free(dh_rank *r)
 {
     if (!r) return;
     free(r->Jt); free(r->sigma); free(r->U); free(r->V); free(r->lost); free(r->null);
+    dhe_ws_free(r->la);
     free(r);
 }
 
@@ -55,7 +56,7 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
     r->nlost = r->nnull = 0;
     for (int i = 0; i < m * nq; i++)
         if (!isfinite(r->Jt[i])) return 1;
-    if (dhe_svd(m, nq, r->Jt, r->sigma, r->U, r->V)) return 1;
+    if (dhe_svd(m, nq, r->Jt, r->sigma, r->U, r->V, r->la)) return 1;
     double smax = r->k ? r->sigma[0] : 0;
     int rank = 0;
     r->manipulability = 1;

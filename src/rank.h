@@ -4,6 +4,8 @@
 #ifndef DH_RANK_H
 #define DH_RANK_H
 
+#include "la.h"
+
 #define DH_RANK_TOL 1e-10   /* sigma_i counts when sigma_i > tol * sigma_max */
 
 typedef struct {
@@ -20,6 +22,7 @@ typedef struct {
     int nlost, nnull;
     double *lost;           /* (nlost x m) unit task directions the tool cannot move in */
     double *null;           /* (nnull x nq) unit joint motions that leave the task still */
+    dhe_ws *la;             /* the SVD's storage beyond DHE_SMALL coordinates */
 } dh_rank;
 
 /* allocates */

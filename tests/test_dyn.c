@@ -277,7 +277,7 @@ static void spd_at(const dh_model *m, dh_dyn *w, const char *name)
         assert_int_equal(dh_mass(m, q, rigid, w, D), DH_DYN_OK);
         for (int i = 0; i < n; i++)
             for (int j = 0; j < n; j++) assert_true(D[i * n + j] == D[j * n + i]);
-        assert_int_equal(dhe_sym_eig(n, D, ev), 0);
+        assert_int_equal(dhe_sym_eig(n, D, ev), 0);   /* n <= NMAX = DHE_SMALL */
         if (!(ev[0] > 0)) print_error("%s: min eigenvalue %g\n", name, ev[0]);
         assert_true(ev[0] > 0);
     }
