@@ -474,9 +474,8 @@ static void check_options(const options *o, const verb *v)
 
 static dh_model *load_robot(const char *path, int print_warnings)
 {
-    char warn[4096];
     dh_diag d;
-    dh_model *m = dh_load(path, &d, warn, sizeof warn);
+    dh_model *m = dh_load(path, &d);
     /* a bare name finds a shipped robot: $DHSOLVE_ROBOTS, then the installed ones */
     if (!m && d.line == 0 && !strchr(path, '/')) {
         const char *dirs[2] = { getenv("DHSOLVE_ROBOTS"), DHSOLVE_ROBOTDIR };
@@ -485,7 +484,7 @@ static dh_model *load_robot(const char *path, int print_warnings)
             char p[1024];
             dh_diag d2;
             snprintf(p, sizeof p, "%s/%s%s", dirs[i], path, strstr(path, ".dh") ? "" : ".dh");
-            m = dh_load(p, &d2, warn, sizeof warn);
+            m = dh_load(p, &d2);
             if (m || d2.line) d = d2;
         }
     }
@@ -494,7 +493,7 @@ static dh_model *load_robot(const char *path, int print_warnings)
         fprintf(stderr, "%s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);
         exit(EXIT_ROBOT);
     }
-    if (print_warnings) fputs(warn, stderr);
+    if (print_warnings) fputs(m->warnings, stderr);
     return m;
 }
 

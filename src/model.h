@@ -1,10 +1,17 @@
 /* model.h - the compiled robot: immutable after dh_load, read by every kernel.
  *
- * naming (written once, used everywhere):
- *   dh_   model + workspace functions        dhu_  pure math on small arrays
- *   dhd_  numeric derivatives                dhe_  the Eigen shim (la.h)
- *   dhl_  LCM                                dhio_ number parsing / formatting
- * units inside the model are SI and radians, whatever the file declared.
+ * naming (written once, used everywhere; a function's prefix says what it touches):
+ *   dh_    the model, its workspaces (dh_kin, dh_dyn, dh_ik, dh_rank) and the program's
+ *          own modules (records, output): dh_fk(m, q, k) reads m, writes only k
+ *   dhu_   pure math on small arrays (frames, rotations, quaternions): no model
+ *   dhd_   numeric derivatives of a dh_ function (dhd_mass: dD/dq of dh_mass)
+ *   dhe_   the Eigen shim (la.h): dense linear algebra, no model
+ *   dhl_   LCM messaging (lcmio.h)
+ *   dhio_  number text: locale-free parsing and shortest round-trip formatting (numio.h)
+ *   dhs_   the loader's private spec (spec.h), between robotfile.c and model.c
+ * units inside the model are SI and radians, whatever the file declared: m, rad, kg,
+ * kg m^2, m/s^2, N m; a joint's unit is rad when it is revolute, m when prismatic.
+ * sizes: (nlink), (nq), (nterm), (nconfig x nq) and so on, as in MuJoCo's mjModel.
  */
 #ifndef DH_MODEL_H
 #define DH_MODEL_H
@@ -25,80 +32,87 @@ enum { DH_TX = 1, DH_TY = 2, DH_TZ = 4, DH_RX = 8, DH_RY = 16, DH_RZ = 32, DH_TA
 /* a rigid transform: rotation row-major, then translation */
 typedef struct { double R[9]; double p[3]; } dh_frame;
 
-/* status of any fallible call; the diagnostic says where and why */
-typedef enum { DH_OK = 0, DH_EFILE = 3, DH_ESYS = 2 } dh_status;
-
+/* where and why a load failed: line 0 for a system error (the file cannot be read) */
 typedef struct {
     char file[256];
-    int line, col;          /* 0 when not applicable */
+    int line, col;          /* 1-based; 0 when not applicable */
     char msg[256];
 } dh_diag;
 
 typedef struct dh_model {
-    char name[DH_NAME_MAX];
-    char tool_name[DH_NAME_MAX];
-    int convention;         /* enum dh_convention */
-    int angles_deg;         /* the file's unit for angle constants (info only) */
-    int nq;                 /* generalized coordinates */
-    int nlink;              /* links over all chains */
-    int nchain;
-    int tool_chain;         /* chain whose last link carries the tool */
-    int task;               /* DH_T* bits */
-    int ntask;              /* number of set bits in task */
-    double gravity[3];
-    dh_frame base, tool;
+    char name[DH_NAME_MAX];      /* the file's 'robot' name */
+    char tool_name[DH_NAME_MAX]; /* 'tool' name, "tool" when none */
+    int convention;              /* enum dh_convention */
+    int angles_deg;              /* the file's unit for angle constants, 1 = deg (info only) */
+    int nq;                      /* generalized coordinates q1..qnq */
+    int nlink;                   /* links over all chains */
+    int nchain;                  /* chains from the base (>= 1) */
+    int tool_chain;              /* chain whose last link carries the tool */
+    int task;                    /* task rows, DH_T* / DH_R* bits */
+    int ntask;                   /* number of set bits in task */
+    double gravity[3];           /* acceleration of gravity in frame 0 (m/s^2) */
+    dh_frame base, tool;         /* frame 0 in the world, tool in the last link frame (m, rad) */
 
     /* chains: links chain_first[c] .. chain_first[c+1]-1, contiguous in file order */
     char chain_name[DH_MAX_CHAINS][DH_NAME_MAX];
-    int chain_first[DH_MAX_CHAINS + 1];
+    int chain_first[DH_MAX_CHAINS + 1];          /* (nchain+1) */
 
-    /* links (nlink x 1); theta0/d0 are the constant parts */
-    int *link_type;         /* enum dh_joint */
-    int *link_chain;
-    double *link_a, *link_alpha, *link_d0, *link_theta0;
-    /* joint variable of link i: v_i = sum_t coef[t] * q[qidx[t]], t in [term_first[i], term_first[i+1]) */
-    int *term_first;        /* (nlink+1) */
-    int *term_q;            /* (nterm) */
-    double *term_coef;      /* (nterm) */
+    /* links: theta0/d0 are the constant parts of theta and d */
+    int *link_type;              /* (nlink) enum dh_joint */
+    int *link_chain;             /* (nlink) chain index */
+    double *link_a;              /* (nlink) m */
+    double *link_alpha;          /* (nlink) rad */
+    double *link_d0;             /* (nlink) m */
+    double *link_theta0;         /* (nlink) rad */
+    /* joint variable of link i: v_i = sum_t coef[t] * q[term_q[t]], t in [term_first[i], term_first[i+1]) */
+    int *term_first;             /* (nlink+1) */
+    int *term_q;                 /* (nterm) 0-based coordinate */
+    double *term_coef;           /* (nterm) unitless */
     int nterm;
 
-    /* coordinates (nq x 1) */
-    int *q_revolute;        /* 1 when q drives revolute joints (angle), 0 when prismatic */
-    int *has_limit;
-    double *q_lo, *q_hi;    /* radians / metres */
+    /* coordinates */
+    int *q_revolute;             /* (nq) 1 when q drives revolute joints (rad), 0 prismatic (m) */
+    int *has_limit;              /* (nq) */
+    double *q_lo, *q_hi;         /* (nq) rad or m; 0 where no limit */
 
-    /* named configurations: config_q is (nconfig x nq), radians / metres */
+    /* named configurations */
     int nconfig;
-    char (*config_name)[DH_NAME_MAX];
-    double *config_q;
+    char (*config_name)[DH_NAME_MAX];  /* (nconfig) */
+    double *config_q;            /* (nconfig x nq) rad or m */
 
-    /* inertial data (nlink x ...), link frame; zero where absent */
-    int has_dynamics;       /* at least one body line */
-    int *has_body;
-    double *mass;           /* (nlink) */
-    double *com;            /* (nlink x 3) */
-    double *inertia;        /* (nlink x 9) full tensor about the com, row-major */
+    /* inertial data in link frame i; zero where absent */
+    int has_dynamics;            /* at least one body line */
+    int *has_body;               /* (nlink) */
+    double *mass;                /* (nlink) kg */
+    double *com;                 /* (nlink x 3) centre of mass, m */
+    double *inertia;             /* (nlink x 9) tensor about the com, row-major, kg m^2 */
 
-    /* drives (nq x 1); zero where absent */
-    int has_drive_data;
-    double *drive_jm, *drive_g, *drive_b, *drive_tcp, *drive_tcn;
-    int *has_drive;
+    /* drives, reflected through the gear ratio; zero where absent */
+    int has_drive_data;          /* at least one drive line */
+    int *has_drive;              /* (nq) */
+    double *drive_jm;            /* (nq) motor inertia, kg m^2 (motor side) */
+    double *drive_g;             /* (nq) gear ratio, unitless; 1 where absent */
+    double *drive_b;             /* (nq) viscous friction, N m s/rad (motor side) */
+    double *drive_tcp, *drive_tcn;   /* (nq) Coulomb friction moving + / -, N m (motor side) */
 
     /* provenance */
-    char *source;           /* lines joined by '\n', may be empty */
-    char *notes;
+    char *source;                /* 'source' lines joined by '\n', may be empty */
+    char *notes;                 /* 'note' lines joined by '\n', may be empty */
 
-    void *block_;           /* the one allocation behind the arrays */
+    /* what the loader doubted (a valid file, doubtful data): every warning, each
+     * "file:line:col: warning: msg\n", "" when none; never cut */
+    char *warnings;
+    int nwarning;
+
+    void *block_;                /* the one allocation behind the arrays */
 } dh_model;
 
-/* parse and compile a robot file; NULL on failure with *diag filled.
- * warnings (valid file, doubtful data) are written to warn (may be NULL) one per line,
- * each "file:line:col: warning: msg".  allocates. */
-dh_model *dh_load(const char *path, dh_diag *diag, char *warn, size_t warnsize);
+/* parse and compile a robot file; NULL on failure with *diag filled (line 0: the file could
+ * not be read).  the model's warnings list what it doubted.  allocates. */
+dh_model *dh_load(const char *path, dh_diag *diag);
 
 /* same from a memory buffer; name is used in diagnostics. allocates. */
-dh_model *dh_load_buffer(const char *name, const char *text, size_t len,
-                         dh_diag *diag, char *warn, size_t warnsize);
+dh_model *dh_load_buffer(const char *name, const char *text, size_t len, dh_diag *diag);
 
 void dh_free(dh_model *m);
 

@@ -1,77 +1,32 @@
-/* robotfile.c - robot file text -> spec (every field keeps its line and column)
- * -> compiled, immutable dh_model.  all errors are values in a dh_diag. */
-#include "model.h"
-#include "kin.h"
-#include "la.h"
+/* robotfile.c - robot file text -> spec (every field keeps its line and column); the
+ * directives are a table.  model.c checks the spec and lays out the dh_model.  all errors
+ * are values in a dh_diag. */
+#include "spec.h"
 #include "numio.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define MAX_FILE_BYTES (16 << 20)
-#define MAX_TERMS 8          /* joint variables in one expression */
 #define MAX_FIELDS 160       /* fields on one line: config of DH_MAX_Q values and more */
-#define MAX_OPS 16           /* elementary ops in one transform */
+#define MAX_TERMS DHS_MAX_TERMS
+#define MAX_OPS DHS_MAX_OPS
 
-/* ---- spec ---- */
+typedef dhs_spec spec;
+typedef dhs_lin lin;
+typedef dhs_field field;
+typedef dhs_xform xform;
 
-/* an affine form c + sum a[t] q[idx[t]] */
-typedef struct {
-    double c;
-    int nt;
-    int q[MAX_TERMS];
-    double a[MAX_TERMS];
-} lin;
-
-typedef struct { lin v; int line, col; } field;
-
-typedef struct { int op; field x; } xop;   /* op: 0..2 translate x y z, 3..5 rotate x y z */
-typedef struct { int n; xop op[MAX_OPS]; int line, col; } xform;
-
-typedef struct { field f[4]; int chain; int line; } s_link;
-typedef struct { field link; int nv; field v[10]; int line, col; } s_body;
-typedef struct { int q; field lo, hi; int line, col; } s_limit;
-typedef struct { char name[DH_NAME_MAX]; int nv; field *v; int line, col; } s_config;
-typedef struct { int q; int set[5]; field v[5]; int line, col; } s_drive;  /* jm g b tc+ tc- */
-typedef struct { char name[DH_NAME_MAX]; double v; } s_param;
-
-typedef struct {
-    const char *file;
-    dh_diag *diag;
-    char *warn; size_t warnsize;
-
-    int seen_line[16];       /* line of the once-only directives, 0 = unseen */
-    int ndirective;          /* directives so far ('format' must come first) */
-    char robot[DH_NAME_MAX];
-    int convention, angles_deg;
-    field gravity[3];
-    xform base, tool;
-    char tool_name[DH_NAME_MAX];
-    int tool_chain;
-    int task, task_line, task_col;
-
-    int nchain;
-    char chain_name[DH_MAX_CHAINS][DH_NAME_MAX];
-    int chain_line[DH_MAX_CHAINS], chain_col[DH_MAX_CHAINS];
-
-    s_link *link; int nlink, caplink;
-    s_body *body; int nbody, capbody;
-    s_limit *limit; int nlimit, caplimit;
-    s_config *config; int nconfig, capconfig;
-    s_drive *drive; int ndrive, capdrive;
-    s_param *param; int nparam, capparam;
-    char *source; size_t nsource;
-    char *notes; size_t nnotes;
-} spec;
-
-enum { ONCE_FORMAT, ONCE_ROBOT, ONCE_CONV, ONCE_ANGLES, ONCE_GRAVITY, ONCE_BASE, ONCE_TOOL, ONCE_TASK };
-
-static int fail(spec *s, int line, int col, const char *fmt, ...)
+int dhs_fail(spec *s, int line, int col, const char *fmt, ...)
 {
     dh_diag *d = s->diag;
     snprintf(d->file, sizeof d->file, "%s", s->file);
@@ -83,18 +38,79 @@ static int fail(spec *s, int line, int col, const char *fmt, ...)
     va_end(ap);
     return -1;
 }
+#define fail dhs_fail
 
-static void warn(spec *s, int line, int col, const char *fmt, ...)
+/* grow a byte buffer to hold need more bytes (and a NUL); -1 when out of memory */
+static int reserve(char **buf, size_t n, size_t *cap, size_t need)
 {
-    if (!s->warn || s->warnsize == 0) return;
-    size_t used = strlen(s->warn);
-    if (used + 1 >= s->warnsize) return;
-    char msg[256];
+    if (n + need + 1 <= *cap) return 0;
+    size_t nc = *cap ? *cap : 256;
+    while (nc < n + need + 1) nc *= 2;
+    char *p = realloc(*buf, nc);
+    if (!p) return -1;
+    *buf = p;
+    *cap = nc;
+    return 0;
+}
+
+void dhs_warn(spec *s, int line, int col, const char *fmt, ...)
+{
+    char msg[512];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    snprintf(s->warn + used, s->warnsize - used, "%s:%d:%d: warning: %s\n", s->file, line, col, msg);
+    int len = snprintf(NULL, 0, "%s:%d:%d: warning: %s\n", s->file, line, col, msg);
+    /* out of memory loses the warning, not the model */
+    if (len < 0 || reserve(&s->warnings, s->nwarn, &s->capwarn, (size_t)len)) return;
+    snprintf(s->warnings + s->nwarn, (size_t)len + 1, "%s:%d:%d: warning: %s\n", s->file, line, col, msg);
+    s->nwarn += (size_t)len;
+    s->nwarning++;
+}
+
+/* ---- names: open addressing on FNV-1a ---- */
+
+static size_t name_hash(const char *n)
+{
+    uint64_t h = 14695981039346656037ull;
+    for (; *n; n++) h = (h ^ (unsigned char)*n) * 1099511628211ull;
+    return (size_t)h;
+}
+
+#define NAME_AT(base, stride, i) ((const char *)(base) + (size_t)(i) * (stride))
+
+int dhs_names_find(const dhs_names *t, const void *base, size_t stride, const char *name)
+{
+    if (!t->cap) return -1;
+    for (size_t k = name_hash(name) & (t->cap - 1);; k = (k + 1) & (t->cap - 1)) {
+        int i = t->slot[k] - 1;
+        if (i < 0) return -1;
+        if (strcmp(NAME_AT(base, stride, i), name) == 0) return i;
+    }
+}
+
+static void names_put(int *slot, size_t cap, const void *base, size_t stride, int i)
+{
+    size_t k = name_hash(NAME_AT(base, stride, i)) & (cap - 1);
+    while (slot[k]) k = (k + 1) & (cap - 1);
+    slot[k] = i + 1;
+}
+
+int dhs_names_add(dhs_names *t, const void *base, size_t stride, int i)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        size_t nc = t->cap ? 2 * t->cap : 64;
+        int *ns = calloc(nc, sizeof *ns);
+        if (!ns) return -1;
+        for (size_t k = 0; k < t->cap; k++)
+            if (t->slot[k]) names_put(ns, nc, base, stride, t->slot[k] - 1);
+        free(t->slot);
+        t->slot = ns;
+        t->cap = nc;
+    }
+    names_put(t->slot, t->cap, base, stride, i);
+    t->n++;
+    return 0;
 }
 
 /* grow a spec array by one element; returns the new element zeroed, or NULL */
@@ -159,6 +175,8 @@ static int split_fields(const char *s, int len, int col0, slice *out, int max)
 
 /* ---- expressions ---- */
 
+static int looks_like_coord(const char *name);
+
 #define MAX_NEST 64          /* parentheses inside one expression */
 
 typedef struct { spec *sp; const char *s, *e, *p; int line, col0, depth; } xparser;
@@ -195,6 +213,30 @@ static void lin_scale(lin *a, double k)
 
 static int x_expr(xparser *x, lin *out);
 
+/* a number glued to what follows: name the token, and say how to write what was meant */
+static int bad_number(xparser *x, const char *at)
+{
+    const char *e = at, *num = at;
+    while (e < x->e && (is_name_char(*e) || *e == '.')) e++;
+    while (num < e && ((*num >= '0' && *num <= '9') || *num == '.')) num++;
+    int len = (int)(e - at), nlen = (int)(num - at);
+    const char *cut = len > 40 ? "..." : "";
+    if (len > 40) len = 40;
+    spec *s = x->sp;
+    int col = x->col0 + (int)(at - x->s);
+    if (nlen > 0 && num < e && is_name_start(*num)) {
+        char name[DH_NAME_MAX];
+        int k = (int)(e - num) < DH_NAME_MAX ? (int)(e - num) : DH_NAME_MAX - 1;
+        memcpy(name, num, (size_t)k);
+        name[k] = 0;
+        int known = strcmp(name, "pi") == 0 || looks_like_coord(name) ||
+                    dhs_names_find(&s->param_names, s->param, sizeof *s->param, name) >= 0;
+        if (known) return fail(s, x->line, col, "bad number '%.*s%s': write %.*s*%s for a product", len, at, cut, nlen, at, name);
+        return fail(s, x->line, col, "bad number '%.*s%s': numbers take no unit (lengths in m, angles as the 'angles' line says)", len, at, cut);
+    }
+    return fail(s, x->line, col, "bad number '%.*s%s'", len, at, cut);
+}
+
 static int x_atom(xparser *x, lin *out)
 {
     memset(out, 0, sizeof *out);
@@ -218,14 +260,14 @@ static int x_atom(xparser *x, lin *out)
     if ((c >= '0' && c <= '9') || c == '.') {
         int range = 0;
         size_t used = dhio_parse(x->p, x->e, &out->c, &range);
-        if (used == 0) return xerr(x, at, "bad number%s", "");
+        if (used == 0) return bad_number(x, at);
         if (range) {
             char tok[48];
             snprintf(tok, sizeof tok, "%.*s%s", used > 40 ? 40 : (int)used, x->p, used > 40 ? "..." : "");
             return xerr(x, at, "number out of range '%s' (beyond a double)", tok);
         }
         x->p += used;
-        if (x->p < x->e && (is_name_char(*x->p) || *x->p == '.')) return xerr(x, at, "bad number%s", "");
+        if (x->p < x->e && (is_name_char(*x->p) || *x->p == '.')) return bad_number(x, at);
         return 0;
     }
     if (is_name_start(c)) {
@@ -251,9 +293,9 @@ static int x_atom(xparser *x, lin *out)
                 return 0;
             }
         }
-        if (strcmp(name, "pi") == 0) { out->c = M_PI; return 0; }
-        for (int i = 0; i < x->sp->nparam; i++)
-            if (strcmp(x->sp->param[i].name, name) == 0) { out->c = x->sp->param[i].v; return 0; }
+        if (strcmp(name, "pi") == 0) { out->c = M_PI; out->pi = 1; return 0; }
+        int i = dhs_names_find(&x->sp->param_names, x->sp->param, sizeof *x->sp->param, name);
+        if (i >= 0) { out->c = x->sp->param[i].v; out->pi = x->sp->param[i].pi; return 0; }
         if (!strcasecmp(name, "nan") || !strcasecmp(name, "inf") || !strcasecmp(name, "infinity"))
             return xerr(x, at, "'%s': numbers must be finite", name);
         return xerr(x, at, "undefined name '%s'", name);
@@ -287,6 +329,7 @@ static int x_term(xparser *x, lin *out)
         char op = *x->p++;
         lin r;
         if (x_unary(x, &r)) return -1;
+        int pi = op == '*' ? out->pi + r.pi : out->pi - r.pi;
         if (op == '*') {
             if (out->nt && r.nt) return xerr(x, at, "not affine in the joint variables%s", "");
             if (out->nt) lin_scale(out, r.c);
@@ -296,6 +339,7 @@ static int x_term(xparser *x, lin *out)
             if (r.c == 0) return xerr(x, at, "division by zero%s", "");
             lin_scale(out, 1 / r.c);
         }
+        out->pi = pi;
     }
 }
 
@@ -310,6 +354,7 @@ static int x_expr(xparser *x, lin *out)
         lin r;
         if (x_term(x, &r)) return -1;
         if (lin_add(x, at, out, &r, sgn)) return -1;
+        if (r.pi > out->pi) out->pi = r.pi;
     }
 }
 
@@ -376,19 +421,41 @@ static int looks_like_coord(const char *name)
 
 /* ---- directives ---- */
 
-static int once(spec *s, int which, const char *kw, int line, int col)
-{
-    if (s->seen_line[which]) return fail(s, line, col, "duplicate '%s' (first at line %d)", kw, s->seen_line[which]);
-    s->seen_line[which] = line;
-    return 0;
-}
+/* one directive line: its fields as split, and the raw rest for provenance lines */
+typedef struct {
+    int line, endcol;
+    slice kw;
+    const slice *f;
+    int n;
+    const char *rest; int nrest, restcol;
+} dline;
 
-static int want_fields(spec *s, int line, const slice *f, int n, int lo, int hi, const char *what, int endcol)
+/* "expected 4 fields, got 3: '0 - 0.425' '0' 'q1'", and a sign between spaces named as the
+ * likely cause: it joins the fields on either side */
+static int want_fields(spec *s, const dline *d, int lo, int hi, const char *what)
 {
-    if (n < lo) return fail(s, line, endcol, "%s: expected %s%d field%s, got %d", what,
-                            lo == hi ? "" : "at least ", lo, lo == 1 ? "" : "s", n);
-    if (n > hi) return fail(s, line, f[hi].col, "%s: unexpected field '%.*s'", what, f[hi].len, f[hi].s);
-    return 0;
+    const slice *f = d->f;
+    int n = d->n;
+    if (n > hi) return fail(s, d->line, f[hi].col, "%s: unexpected field '%.*s'", what, f[hi].len, f[hi].s);
+    if (n >= lo) return 0;
+    char got[200] = "", hint[80] = "";
+    size_t used = 0;
+    for (int i = 0; i < n && used < sizeof got; i++) {
+        int len = f[i].len > 24 ? 21 : f[i].len;
+        used += (size_t)snprintf(got + used, sizeof got - used, "%s'%.*s%s'", i ? " " : ": ", len, f[i].s,
+                                 len < f[i].len ? "..." : "");
+        for (int k = 1; k + 1 < f[i].len && !hint[0]; k++) {
+            if (f[i].s[k] != '-' || !is_space(f[i].s[k - 1]) || !is_space(f[i].s[k + 1])) continue;
+            int a = k + 1;
+            while (a < f[i].len && is_space(f[i].s[a])) a++;
+            int b = a;
+            while (b < f[i].len && !is_space(f[i].s[b])) b++;
+            snprintf(hint, sizeof hint, " (if '-' is a sign, write it without a space: '-%.*s')",
+                     b - a > 24 ? 24 : b - a, f[i].s + a);
+        }
+    }
+    return fail(s, d->line, d->endcol, "%s: expected %s%d field%s, got %d%s%s", what,
+                lo == hi ? "" : "at least ", lo, lo == 1 ? "" : "s", n, got, hint);
 }
 
 static int parse_xform(spec *s, int line, const slice *f, int n, xform *x)
@@ -409,15 +476,14 @@ static int parse_xform(spec *s, int line, const slice *f, int n, xform *x)
     return 0;
 }
 
-static int add_text(char **buf, size_t *n, const char *t, int len)
+static int add_text(char **buf, size_t *n, size_t *cap, const char *t, int len)
 {
-    char *p = realloc(*buf, *n + (size_t)len + 2);
-    if (!p) return -1;
+    if (reserve(buf, *n, cap, (size_t)len + 1)) return -1;
+    char *p = *buf;
     if (*n) p[(*n)++] = '\n';
     memcpy(p + *n, t, (size_t)len);
     *n += (size_t)len;
     p[*n] = 0;
-    *buf = p;
     return 0;
 }
 
@@ -450,6 +516,279 @@ static int current_chain(spec *s)
     return s->nchain ? s->nchain - 1 : 0;
 }
 
+/* provenance keeps the rest of the line verbatim (UTF-8 allowed) */
+static int provenance(spec *s, const dline *d, char **buf, size_t *n, size_t *cap)
+{
+    int bad = utf8_bad((const unsigned char *)d->rest, d->nrest);
+    if (bad >= 0) return fail(s, d->line, d->restcol + bad, "invalid UTF-8 byte 0x%02x", (unsigned char)d->rest[bad]);
+    return add_text(buf, n, cap, d->rest, d->nrest) ? fail(s, d->line, 1, "out of memory") : 0;
+}
+
+static int d_source(spec *s, const dline *d) { return provenance(s, d, &s->source, &s->nsource, &s->capsource); }
+static int d_note(spec *s, const dline *d) { return provenance(s, d, &s->notes, &s->nnotes, &s->capnotes); }
+
+static int d_format(spec *s, const dline *d)
+{
+    if (!is_word(&d->f[0], "1")) return fail(s, d->line, d->f[0].col, "unsupported format version '%.*s' (this dhsolve reads 1)", d->f[0].len, d->f[0].s);
+    return 0;
+}
+
+static int d_robot(spec *s, const dline *d) { return copy_name(s, d->line, &d->f[0], s->robot); }
+
+/* index of the slice in words (n of them), or -1 */
+static int word_index(const slice *sl, const char *const *words, int n)
+{
+    for (int k = 0; k < n; k++) if (is_word(sl, words[k])) return k;
+    return -1;
+}
+
+static int d_convention(spec *s, const dline *d)
+{
+    static const char *const names[2] = { "standard", "modified" };   /* enum dh_convention */
+    int k = word_index(&d->f[0], names, 2);
+    if (k < 0) return fail(s, d->line, d->f[0].col, "convention must be 'standard' or 'modified', got '%.*s'", d->f[0].len, d->f[0].s);
+    s->convention = k;
+    return 0;
+}
+
+static int d_angles(spec *s, const dline *d)
+{
+    static const char *const names[2] = { "rad", "deg" };
+    int k = word_index(&d->f[0], names, 2);
+    if (k < 0) return fail(s, d->line, d->f[0].col, "angles must be 'deg' or 'rad', got '%.*s'", d->f[0].len, d->f[0].s);
+    s->angles_deg = k;
+    return 0;
+}
+
+static int d_gravity(spec *s, const dline *d)
+{
+    for (int i = 0; i < 3; i++) if (parse_const(s, d->line, &d->f[i], &s->gravity[i])) return -1;
+    return 0;
+}
+
+/* the name a param or config line gives in its first field: not q1.. nor pi */
+static int new_name(spec *s, const dline *d, char *name, const char *role)
+{
+    if (copy_name(s, d->line, &d->f[0], name)) return -1;
+    if (looks_like_coord(name) || strcmp(name, "pi") == 0)
+        return fail(s, d->line, d->f[0].col, "'%s' is reserved and cannot %s", name, role);
+    return 0;
+}
+
+static int d_param(spec *s, const dline *d)
+{
+    int line = d->line;
+    const slice *f = d->f;
+    char name[DH_NAME_MAX];
+    if (new_name(s, d, name, "be a param")) return -1;
+    if (dhs_names_find(&s->param_names, s->param, sizeof *s->param, name) >= 0)
+        return fail(s, line, f[0].col, "duplicate param '%s'", name);
+    field v;
+    if (parse_const(s, line, &f[1], &v)) return -1;
+    dhs_param *p = push((void **)&s->param, &s->nparam, &s->capparam, sizeof *p);
+    if (!p) return fail(s, line, 1, "out of memory");
+    snprintf(p->name, sizeof p->name, "%s", name);
+    p->v = v.v.c;
+    p->pi = v.v.pi;
+    if (dhs_names_add(&s->param_names, s->param, sizeof *s->param, s->nparam - 1)) return fail(s, line, 1, "out of memory");
+    return 0;
+}
+
+static int d_chain(spec *s, const dline *d)
+{
+    int line = d->line;
+    /* links already given belong to the implicit first chain */
+    int implicit = s->nchain == 0 && s->nlink > 0;
+    if (s->nchain + implicit >= DH_MAX_CHAINS) return fail(s, line, d->kw.col, "too many chains (max %d)", DH_MAX_CHAINS);
+    if (implicit) {
+        snprintf(s->chain_name[0], DH_NAME_MAX, "main");
+        s->chain_line[0] = s->link[0].line;
+        s->chain_col[0] = 1;
+        s->nchain = 1;
+    }
+    char name[DH_NAME_MAX];
+    if (copy_name(s, line, &d->f[0], name)) return -1;
+    for (int i = 0; i < s->nchain; i++)
+        if (strcmp(s->chain_name[i], name) == 0) return fail(s, line, d->f[0].col, "duplicate chain '%s'", name);
+    snprintf(s->chain_name[s->nchain], DH_NAME_MAX, "%s", name);
+    s->chain_line[s->nchain] = line;
+    s->chain_col[s->nchain] = d->kw.col;
+    s->nchain++;
+    return 0;
+}
+
+static int d_link(spec *s, const dline *d)
+{
+    if (s->nlink >= DH_MAX_LINKS) return fail(s, d->line, d->kw.col, "too many links (max %d)", DH_MAX_LINKS);
+    dhs_link *l = push((void **)&s->link, &s->nlink, &s->caplink, sizeof *l);
+    if (!l) return fail(s, d->line, 1, "out of memory");
+    l->line = d->line;
+    l->chain = current_chain(s);
+    for (int i = 0; i < 4; i++) if (parse_field(s, d->line, &d->f[i], &l->f[i])) return -1;
+    return 0;
+}
+
+static int d_base(spec *s, const dline *d) { return parse_xform(s, d->line, d->f, d->n, &s->base); }
+
+static int d_tool(spec *s, const dline *d)
+{
+    if (copy_name(s, d->line, &d->f[0], s->tool_name)) return -1;
+    s->tool_chain = current_chain(s);
+    return parse_xform(s, d->line, d->f + 1, d->n - 1, &s->tool);
+}
+
+static int d_task(spec *s, const dline *d)
+{
+    static const char *const rows[6] = { "x", "y", "z", "rx", "ry", "rz" };
+    s->task = 0;
+    for (int i = 0; i < d->n; i++) {
+        int r = word_index(&d->f[i], rows, 6);
+        if (r < 0) return fail(s, d->line, d->f[i].col, "task row must be x, y, z, rx, ry or rz, got '%.*s'", d->f[i].len, d->f[i].s);
+        if (s->task & (1 << r)) return fail(s, d->line, d->f[i].col, "duplicate task row '%s'", rows[r]);
+        s->task |= 1 << r;
+    }
+    s->task_line = d->line;
+    s->task_col = d->kw.col;
+    return 0;
+}
+
+/* the coordinate a limit or drive line names; -1 with the diagnostic filled */
+static int coord_field(spec *s, const dline *d)
+{
+    int q = coord_index(&d->f[0]);
+    if (q < 0) fail(s, d->line, d->f[0].col, "expected a joint variable (q1, q2, ...), got '%.*s'", d->f[0].len, d->f[0].s);
+    return q;
+}
+
+static int d_limit(spec *s, const dline *d)
+{
+    int line = d->line, q = coord_field(s, d);
+    if (q < 0) return -1;
+    for (int i = 0; i < s->nlimit; i++)
+        if (s->limit[i].q == q) return fail(s, line, d->f[0].col, "duplicate limit for q%d (first at line %d)", q + 1, s->limit[i].line);
+    dhs_limit *l = push((void **)&s->limit, &s->nlimit, &s->caplimit, sizeof *l);
+    if (!l) return fail(s, line, 1, "out of memory");
+    l->q = q; l->line = line; l->col = d->f[0].col;
+    if (parse_const(s, line, &d->f[1], &l->lo) || parse_const(s, line, &d->f[2], &l->hi)) return -1;
+    if (l->lo.v.c > l->hi.v.c) return fail(s, line, d->f[1].col, "lower limit above upper limit");
+    return 0;
+}
+
+static int d_config(spec *s, const dline *d)
+{
+    int line = d->line;
+    const slice *f = d->f;
+    char name[DH_NAME_MAX];
+    if (new_name(s, d, name, "name a configuration")) return -1;
+    int dup = dhs_names_find(&s->config_names, s->config, sizeof *s->config, name);
+    if (dup >= 0) return fail(s, line, f[0].col, "duplicate config '%s' (first at line %d)", name, s->config[dup].line);
+    dhs_config *c = push((void **)&s->config, &s->nconfig, &s->capconfig, sizeof *c);
+    if (!c) return fail(s, line, 1, "out of memory");
+    snprintf(c->name, sizeof c->name, "%s", name);
+    c->line = line; c->col = f[0].col;
+    c->nv = d->n - 1;
+    c->first = s->ncval;
+    if (dhs_names_add(&s->config_names, s->config, sizeof *s->config, s->nconfig - 1))
+        return fail(s, line, 1, "out of memory");
+    for (int i = 0; i < c->nv; i++) {
+        field v;
+        if (parse_const(s, line, &f[i + 1], &v)) return -1;
+        dhs_value *x = push((void **)&s->cval, &s->ncval, &s->capcval, sizeof *x);
+        if (!x) return fail(s, line, 1, "out of memory");
+        *x = (dhs_value){ v.v.c, v.v.pi, v.col };
+    }
+    return 0;
+}
+
+/* body LINK MASS CX CY CZ [IXX IYY IZZ IXY IXZ IYZ], or body LINK planar MASS CX CY IZZ:
+ * a body of a planar arm, moving in the x-y plane (cz and the other entries 0) */
+static int d_body(spec *s, const dline *d)
+{
+    int line = d->line, n = d->n;
+    const slice *f = d->f;
+    int planar = n >= 2 && is_word(&f[1], "planar");
+    if (planar) {
+        if (want_fields(s, d, 6, 6, "body LINK planar MASS CX CY IZZ")) return -1;
+    } else if (n != 5 && n != 11) {
+        if (n > 11) return fail(s, line, f[11].col, "body: unexpected field '%.*s'", f[11].len, f[11].s);
+        return fail(s, line, n ? f[n - 1].col : d->endcol,
+                    "body needs LINK MASS CX CY CZ and optionally IXX IYY IZZ IXY IXZ IYZ (5 or 11 fields), got %d", n);
+    }
+    dhs_body *b = push((void **)&s->body, &s->nbody, &s->capbody, sizeof *b);
+    if (!b) return fail(s, line, 1, "out of memory");
+    b->line = line; b->col = d->kw.col;
+    if (parse_const(s, line, &f[0], &b->link)) return -1;
+    if (!planar) {
+        b->nv = n - 1;
+        for (int i = 0; i < b->nv; i++) if (parse_const(s, line, &f[i + 1], &b->v[i])) return -1;
+        return 0;
+    }
+    /* mass cx cy -> v[0..2]; izz -> v[6]; the zeros point at izz, where a tensor error is */
+    static const int slot[4] = { 0, 1, 2, 6 };
+    b->nv = 10;
+    b->planar = 1;
+    for (int i = 0; i < 10; i++) { b->v[i].line = line; b->v[i].col = f[5].col; }
+    for (int i = 0; i < 4; i++) if (parse_const(s, line, &f[i + 2], &b->v[slot[i]])) return -1;
+    return 0;
+}
+
+static int d_drive(spec *s, const dline *d)
+{
+    static const char *const keys[4] = { "jm", "g", "b", "tc" };
+    int line = d->line, n = d->n, q = coord_field(s, d);
+    const slice *f = d->f;
+    if (q < 0) return -1;
+    for (int i = 0; i < s->ndrive; i++)
+        if (s->drive[i].q == q) return fail(s, line, f[0].col, "duplicate drive for q%d (first at line %d)", q + 1, s->drive[i].line);
+    dhs_drive *dr = push((void **)&s->drive, &s->ndrive, &s->capdrive, sizeof *dr);
+    if (!dr) return fail(s, line, 1, "out of memory");
+    dr->q = q; dr->line = line; dr->col = f[0].col;
+    for (int i = 1; i < n;) {
+        int k = word_index(&f[i], keys, 4);
+        if (k < 0) return fail(s, line, f[i].col, "drive key must be jm, g, b or tc, got '%.*s'", f[i].len, f[i].s);
+        int slot = k, nv = k == 3 ? 2 : 1;
+        if (dr->set[slot]) return fail(s, line, f[i].col, "duplicate drive key '%s'", keys[k]);
+        if (i + nv >= n) return fail(s, line, f[i].col + f[i].len, "'%s' needs %s", keys[k], nv == 2 ? "two values (TC+ TC-)" : "a value");
+        for (int j = 0; j < nv; j++) {
+            if (parse_const(s, line, &f[i + 1 + j], &dr->v[slot + j])) return -1;
+            dr->set[slot + j] = 1;
+        }
+        i += 1 + nv;
+    }
+    return 0;
+}
+
+enum { RAW = 1, FIRST = 2, COUNTS = 4 };   /* rest kept verbatim; must be first; handler counts */
+
+typedef struct {
+    const char *kw;
+    int flags;
+    int min, max;           /* fields after the keyword */
+    int once;               /* DHS_* of a once-only directive, or -1 */
+    const char *usage;      /* names the fields in a count error */
+    int (*fn)(spec *s, const dline *d);
+} directive;
+
+static const directive directives[] = {
+    { "format",     FIRST,  1, 1,          DHS_FORMAT,  "format",                   d_format },
+    { "robot",      0,      1, 1,          DHS_ROBOT,   "robot",                    d_robot },
+    { "convention", 0,      1, 1,          DHS_CONV,    "convention",               d_convention },
+    { "angles",     0,      1, 1,          DHS_ANGLES,  "angles",                   d_angles },
+    { "gravity",    0,      3, 3,          DHS_GRAVITY, "gravity",                  d_gravity },
+    { "source",     RAW,    0, 0,          -1,          "source",                   d_source },
+    { "note",       RAW,    0, 0,          -1,          "note",                     d_note },
+    { "param",      0,      2, 2,          -1,          "param NAME VALUE",         d_param },
+    { "chain",      0,      1, 1,          -1,          "chain NAME",               d_chain },
+    { "link",       0,      4, 4,          -1,          "link D A ALPHA THETA",     d_link },
+    { "base",       0,      0, MAX_FIELDS, DHS_BASE,    "base",                     d_base },
+    { "tool",       0,      1, MAX_FIELDS, DHS_TOOL,    "tool NAME [TRANSFORM]",    d_tool },
+    { "task",       0,      1, 6,          DHS_TASK,    "task",                     d_task },
+    { "limit",      0,      3, 3,          -1,          "limit QNAME LO HI",        d_limit },
+    { "config",     0,      2, MAX_FIELDS, -1,          "config NAME VALUES",       d_config },
+    { "body",       COUNTS, 0, MAX_FIELDS, -1,          "body",                     d_body },
+    { "drive",      0,      3, MAX_FIELDS, -1,          "drive QNAME KEY VALUE...", d_drive },
+};
+
 static int parse_line(spec *s, int line, const char *text, int len)
 {
     /* strip the comment, check bytes */
@@ -465,24 +804,25 @@ static int parse_line(spec *s, int line, const char *text, int len)
     if (k0 == end) return 0;
     int k1 = k0;
     while (k1 < end && !is_space(text[k1])) k1++;
-    slice kw = { text + k0, k1 - k0, k0 + 1 };
-    for (int i = 0; i < kw.len; i++)
-        if ((unsigned char)kw.s[i] >= 0x80) return fail(s, line, kw.col + i, "invalid byte 0x%02x (not ASCII)", (unsigned char)kw.s[i]);
-    if (is_word(&kw, "format") && s->ndirective)
-        return fail(s, line, kw.col, "'format' must be the first directive");
+    dline d = { .line = line, .endcol = end + 1, .kw = { text + k0, k1 - k0, k0 + 1 } };
+    for (int i = 0; i < d.kw.len; i++)
+        if ((unsigned char)d.kw.s[i] >= 0x80) return fail(s, line, d.kw.col + i, "invalid byte 0x%02x (not ASCII)", (unsigned char)d.kw.s[i]);
+    const directive *dir = NULL;
+    for (size_t i = 0; i < sizeof directives / sizeof directives[0] && !dir; i++)
+        if (is_word(&d.kw, directives[i].kw)) dir = &directives[i];
+    if (dir && (dir->flags & FIRST) && s->ndirective)
+        return fail(s, line, d.kw.col, "'%s' must be the first directive", dir->kw);
     s->ndirective++;
 
-    /* provenance keeps the rest of the line verbatim (UTF-8 allowed) */
-    if (is_word(&kw, "source") || is_word(&kw, "note")) {
+    if (dir && (dir->flags & RAW)) {
         int a = k1;
         while (a < end && is_space(text[a])) a++;
         int b = end;
         while (b > a && is_space(text[b - 1])) b--;
-        int bad = utf8_bad((const unsigned char *)text + a, b - a);
-        if (bad >= 0) return fail(s, line, a + bad + 1, "invalid UTF-8 byte 0x%02x", (unsigned char)text[a + bad]);
-        int r = is_word(&kw, "source") ? add_text(&s->source, &s->nsource, text + a, b - a)
-                                        : add_text(&s->notes, &s->nnotes, text + a, b - a);
-        return r ? fail(s, line, 1, "out of memory") : 0;
+        d.rest = text + a;
+        d.nrest = b - a;
+        d.restcol = a + 1;
+        return dir->fn(s, &d);
     }
     for (int i = k1; i < end; i++)
         if ((unsigned char)text[i] >= 0x80) return fail(s, line, i + 1, "invalid byte 0x%02x (not ASCII)", (unsigned char)text[i]);
@@ -495,184 +835,16 @@ static int parse_line(spec *s, int line, const char *text, int len)
     if (depth > 0) return fail(s, line, open_at + 1, "unclosed '('");
 
     slice f[MAX_FIELDS];
-    int n = split_fields(text + k1, end - k1, k1 + 1, f, MAX_FIELDS);
-    if (n < 0) return fail(s, line, k1 + 1, "too many fields (max %d)", MAX_FIELDS);
-    int endcol = end + 1;
-
-    if (is_word(&kw, "format")) {
-        if (once(s, ONCE_FORMAT, "format", line, kw.col)) return -1;
-        if (want_fields(s, line, f, n, 1, 1, "format", endcol)) return -1;
-        if (!is_word(&f[0], "1")) return fail(s, line, f[0].col, "unsupported format version '%.*s' (this dhsolve reads 1)", f[0].len, f[0].s);
-        return 0;
+    d.n = split_fields(text + k1, end - k1, k1 + 1, f, MAX_FIELDS);
+    if (d.n < 0) return fail(s, line, k1 + 1, "too many fields (max %d)", MAX_FIELDS);
+    d.f = f;
+    if (!dir) return fail(s, line, d.kw.col, "unknown directive '%.*s'", d.kw.len, d.kw.s);
+    if (dir->once >= 0) {
+        if (s->seen_line[dir->once]) return fail(s, line, d.kw.col, "duplicate '%s' (first at line %d)", dir->kw, s->seen_line[dir->once]);
+        s->seen_line[dir->once] = line;
     }
-    if (is_word(&kw, "robot")) {
-        if (once(s, ONCE_ROBOT, "robot", line, kw.col) || want_fields(s, line, f, n, 1, 1, "robot", endcol)) return -1;
-        return copy_name(s, line, &f[0], s->robot);
-    }
-    if (is_word(&kw, "convention")) {
-        if (once(s, ONCE_CONV, "convention", line, kw.col) || want_fields(s, line, f, n, 1, 1, "convention", endcol)) return -1;
-        if (is_word(&f[0], "standard")) s->convention = DH_STANDARD;
-        else if (is_word(&f[0], "modified")) s->convention = DH_MODIFIED;
-        else return fail(s, line, f[0].col, "convention must be 'standard' or 'modified', got '%.*s'", f[0].len, f[0].s);
-        return 0;
-    }
-    if (is_word(&kw, "angles")) {
-        if (once(s, ONCE_ANGLES, "angles", line, kw.col) || want_fields(s, line, f, n, 1, 1, "angles", endcol)) return -1;
-        if (is_word(&f[0], "deg")) s->angles_deg = 1;
-        else if (is_word(&f[0], "rad")) s->angles_deg = 0;
-        else return fail(s, line, f[0].col, "angles must be 'deg' or 'rad', got '%.*s'", f[0].len, f[0].s);
-        return 0;
-    }
-    if (is_word(&kw, "gravity")) {
-        if (once(s, ONCE_GRAVITY, "gravity", line, kw.col) || want_fields(s, line, f, n, 3, 3, "gravity", endcol)) return -1;
-        for (int i = 0; i < 3; i++) if (parse_const(s, line, &f[i], &s->gravity[i])) return -1;
-        return 0;
-    }
-    if (is_word(&kw, "param")) {
-        if (want_fields(s, line, f, n, 2, 2, "param NAME VALUE", endcol)) return -1;
-        char name[DH_NAME_MAX];
-        if (copy_name(s, line, &f[0], name)) return -1;
-        if (looks_like_coord(name) || strcmp(name, "pi") == 0)
-            return fail(s, line, f[0].col, "'%s' is reserved and cannot be a param", name);
-        for (int i = 0; i < s->nparam; i++)
-            if (strcmp(s->param[i].name, name) == 0) return fail(s, line, f[0].col, "duplicate param '%s'", name);
-        field v;
-        if (parse_const(s, line, &f[1], &v)) return -1;
-        s_param *p = push((void **)&s->param, &s->nparam, &s->capparam, sizeof *p);
-        if (!p) return fail(s, line, 1, "out of memory");
-        snprintf(p->name, sizeof p->name, "%s", name);
-        p->v = v.v.c;
-        return 0;
-    }
-    if (is_word(&kw, "chain")) {
-        if (want_fields(s, line, f, n, 1, 1, "chain NAME", endcol)) return -1;
-        /* links already given belong to the implicit first chain */
-        int implicit = s->nchain == 0 && s->nlink > 0;
-        if (s->nchain + implicit >= DH_MAX_CHAINS) return fail(s, line, kw.col, "too many chains (max %d)", DH_MAX_CHAINS);
-        if (implicit) {
-            snprintf(s->chain_name[0], DH_NAME_MAX, "main");
-            s->chain_line[0] = s->link[0].line;
-            s->chain_col[0] = 1;
-            s->nchain = 1;
-        }
-        char name[DH_NAME_MAX];
-        if (copy_name(s, line, &f[0], name)) return -1;
-        for (int i = 0; i < s->nchain; i++)
-            if (strcmp(s->chain_name[i], name) == 0) return fail(s, line, f[0].col, "duplicate chain '%s'", name);
-        snprintf(s->chain_name[s->nchain], DH_NAME_MAX, "%s", name);
-        s->chain_line[s->nchain] = line;
-        s->chain_col[s->nchain] = kw.col;
-        s->nchain++;
-        return 0;
-    }
-    if (is_word(&kw, "link")) {
-        if (want_fields(s, line, f, n, 4, 4, "link D A ALPHA THETA", endcol)) return -1;
-        if (s->nlink >= DH_MAX_LINKS) return fail(s, line, kw.col, "too many links (max %d)", DH_MAX_LINKS);
-        s_link *l = push((void **)&s->link, &s->nlink, &s->caplink, sizeof *l);
-        if (!l) return fail(s, line, 1, "out of memory");
-        l->line = line;
-        l->chain = current_chain(s);
-        for (int i = 0; i < 4; i++) if (parse_field(s, line, &f[i], &l->f[i])) return -1;
-        return 0;
-    }
-    if (is_word(&kw, "base")) {
-        if (once(s, ONCE_BASE, "base", line, kw.col)) return -1;
-        return parse_xform(s, line, f, n, &s->base);
-    }
-    if (is_word(&kw, "tool")) {
-        if (once(s, ONCE_TOOL, "tool", line, kw.col)) return -1;
-        if (want_fields(s, line, f, n, 1, MAX_FIELDS, "tool NAME [TRANSFORM]", endcol)) return -1;
-        if (copy_name(s, line, &f[0], s->tool_name)) return -1;
-        s->tool_chain = current_chain(s);
-        return parse_xform(s, line, f + 1, n - 1, &s->tool);
-    }
-    if (is_word(&kw, "task")) {
-        static const char *rows[6] = { "x", "y", "z", "rx", "ry", "rz" };
-        if (once(s, ONCE_TASK, "task", line, kw.col) || want_fields(s, line, f, n, 1, 6, "task", endcol)) return -1;
-        s->task = 0;
-        for (int i = 0; i < n; i++) {
-            int r = -1;
-            for (int k = 0; k < 6; k++) if (is_word(&f[i], rows[k])) r = k;
-            if (r < 0) return fail(s, line, f[i].col, "task row must be x, y, z, rx, ry or rz, got '%.*s'", f[i].len, f[i].s);
-            if (s->task & (1 << r)) return fail(s, line, f[i].col, "duplicate task row '%s'", rows[r]);
-            s->task |= 1 << r;
-        }
-        s->task_line = line;
-        s->task_col = kw.col;
-        return 0;
-    }
-    if (is_word(&kw, "limit")) {
-        if (want_fields(s, line, f, n, 3, 3, "limit QNAME LO HI", endcol)) return -1;
-        int q = coord_index(&f[0]);
-        if (q < 0) return fail(s, line, f[0].col, "expected a joint variable (q1, q2, ...), got '%.*s'", f[0].len, f[0].s);
-        for (int i = 0; i < s->nlimit; i++)
-            if (s->limit[i].q == q) return fail(s, line, f[0].col, "duplicate limit for q%d (first at line %d)", q + 1, s->limit[i].line);
-        s_limit *l = push((void **)&s->limit, &s->nlimit, &s->caplimit, sizeof *l);
-        if (!l) return fail(s, line, 1, "out of memory");
-        l->q = q; l->line = line; l->col = f[0].col;
-        if (parse_const(s, line, &f[1], &l->lo) || parse_const(s, line, &f[2], &l->hi)) return -1;
-        if (l->lo.v.c > l->hi.v.c) return fail(s, line, f[1].col, "lower limit above upper limit");
-        return 0;
-    }
-    if (is_word(&kw, "config")) {
-        if (want_fields(s, line, f, n, 2, MAX_FIELDS, "config NAME VALUES", endcol)) return -1;
-        char name[DH_NAME_MAX];
-        if (copy_name(s, line, &f[0], name)) return -1;
-        if (looks_like_coord(name) || strcmp(name, "pi") == 0)
-            return fail(s, line, f[0].col, "'%s' is reserved and cannot name a configuration", name);
-        for (int i = 0; i < s->nconfig; i++)
-            if (strcmp(s->config[i].name, name) == 0)
-                return fail(s, line, f[0].col, "duplicate config '%s' (first at line %d)", name, s->config[i].line);
-        s_config *c = push((void **)&s->config, &s->nconfig, &s->capconfig, sizeof *c);
-        if (!c) return fail(s, line, 1, "out of memory");
-        snprintf(c->name, sizeof c->name, "%s", name);
-        c->line = line; c->col = f[0].col;
-        c->nv = n - 1;
-        c->v = calloc((size_t)c->nv, sizeof *c->v);
-        if (!c->v) return fail(s, line, 1, "out of memory");
-        for (int i = 0; i < c->nv; i++) if (parse_const(s, line, &f[i + 1], &c->v[i])) return -1;
-        return 0;
-    }
-    if (is_word(&kw, "body")) {
-        if (n != 5 && n != 11) {
-            if (n > 11) return fail(s, line, f[11].col, "body: unexpected field '%.*s'", f[11].len, f[11].s);
-            return fail(s, line, n ? f[n - 1].col : endcol,
-                        "body needs LINK MASS CX CY CZ and optionally IXX IYY IZZ IXY IXZ IYZ (5 or 11 fields), got %d", n);
-        }
-        s_body *b = push((void **)&s->body, &s->nbody, &s->capbody, sizeof *b);
-        if (!b) return fail(s, line, 1, "out of memory");
-        b->line = line; b->col = kw.col;
-        if (parse_const(s, line, &f[0], &b->link)) return -1;
-        b->nv = n - 1;
-        for (int i = 0; i < b->nv; i++) if (parse_const(s, line, &f[i + 1], &b->v[i])) return -1;
-        return 0;
-    }
-    if (is_word(&kw, "drive")) {
-        static const char *keys[4] = { "jm", "g", "b", "tc" };
-        if (want_fields(s, line, f, n, 3, MAX_FIELDS, "drive QNAME KEY VALUE...", endcol)) return -1;
-        int q = coord_index(&f[0]);
-        if (q < 0) return fail(s, line, f[0].col, "expected a joint variable (q1, q2, ...), got '%.*s'", f[0].len, f[0].s);
-        for (int i = 0; i < s->ndrive; i++)
-            if (s->drive[i].q == q) return fail(s, line, f[0].col, "duplicate drive for q%d (first at line %d)", q + 1, s->drive[i].line);
-        s_drive *d = push((void **)&s->drive, &s->ndrive, &s->capdrive, sizeof *d);
-        if (!d) return fail(s, line, 1, "out of memory");
-        d->q = q; d->line = line; d->col = f[0].col;
-        for (int i = 1; i < n;) {
-            int k = -1;
-            for (int j = 0; j < 4; j++) if (is_word(&f[i], keys[j])) k = j;
-            if (k < 0) return fail(s, line, f[i].col, "drive key must be jm, g, b or tc, got '%.*s'", f[i].len, f[i].s);
-            int slot = k, nv = k == 3 ? 2 : 1;
-            if (d->set[slot]) return fail(s, line, f[i].col, "duplicate drive key '%s'", keys[k]);
-            if (i + nv >= n) return fail(s, line, f[i].col + f[i].len, "'%s' needs %s", keys[k], nv == 2 ? "two values (TC+ TC-)" : "a value");
-            for (int j = 0; j < nv; j++) {
-                if (parse_const(s, line, &f[i + 1 + j], &d->v[slot + j])) return -1;
-                d->set[slot + j] = 1;
-            }
-            i += 1 + nv;
-        }
-        return 0;
-    }
-    return fail(s, line, kw.col, "unknown directive '%.*s'", kw.len, kw.s);
+    if (!(dir->flags & COUNTS) && want_fields(s, &d, dir->min, dir->max, dir->usage)) return -1;
+    return dir->fn(s, &d);
 }
 
 static int parse_text(spec *s, const char *text, size_t len)
@@ -702,307 +874,74 @@ static int parse_text(spec *s, const char *text, size_t len)
     return 0;
 }
 
-/* ---- compile: validate and lay out the model ---- */
-
-typedef struct { char *p; } bump;
-
-static void *take(bump *b, size_t n)
-{
-    n = (n + 15) & ~(size_t)15;
-    void *r = b->p;
-    b->p += n;
-    return r;
-}
-
-static void xform_eval(const xform *x, double u, dh_frame *out)
-{
-    dhu_frame_identity(out);
-    for (int i = 0; i < x->n; i++) {
-        dh_frame s;
-        dhu_frame_identity(&s);
-        double v = x->op[i].x.v.c;
-        int op = x->op[i].op;
-        if (op < 3) s.p[op] = v;
-        else {
-            double c = cos(v * u), sn = sin(v * u);
-            int a = (op - 3 + 1) % 3, b = (op - 3 + 2) % 3;   /* the plane the rotation turns */
-            s.R[3 * a + a] = c; s.R[3 * a + b] = -sn;
-            s.R[3 * b + a] = sn; s.R[3 * b + b] = c;
-        }
-        dhu_frame_mul(out, &s, out);
-    }
-}
-
-static int nonconst(spec *s, const field *f, const char *what)
-{
-    if (f->v.nt) return fail(s, f->line, f->col, "joint variable not allowed in %s (only theta or d may hold one)", what);
-    return 0;
-}
-
-static dh_model *compile(spec *s)
-{
-    int L = s->nlink;
-    if (!s->seen_line[ONCE_ROBOT] && L == 0 && s->nparam == 0 && s->nconfig == 0)
-        { fail(s, 1, 1, "empty robot file: no 'robot' and no 'link'"); return NULL; }
-    if (!s->seen_line[ONCE_ROBOT]) { fail(s, 1, 1, "missing 'robot NAME'"); return NULL; }
-    if (!s->seen_line[ONCE_CONV]) { fail(s, s->seen_line[ONCE_ROBOT], 1, "missing 'convention standard|modified'"); return NULL; }
-    if (L == 0) { fail(s, s->seen_line[ONCE_ROBOT], 1, "robot '%s' has no links", s->robot); return NULL; }
-    double u = s->angles_deg ? M_PI / 180 : 1;
-
-    /* chains: implicit first chain when none was named */
-    if (s->nchain == 0) {
-        s->nchain = 1;
-        snprintf(s->chain_name[0], DH_NAME_MAX, "main");
-        s->chain_line[0] = s->link[0].line;
-        s->chain_col[0] = 1;
-    }
-    int count[DH_MAX_CHAINS] = { 0 };
-    for (int i = 0; i < L; i++) count[s->link[i].chain]++;
-    for (int c = 0; c < s->nchain; c++)
-        if (!count[c]) { fail(s, s->chain_line[c], s->chain_col[c], "chain '%s' has no links", s->chain_name[c]); return NULL; }
-
-    /* joint types, coordinates */
-    int nq = 0, nterm = 0;
-    int qtype[DH_MAX_Q] = { 0 }, qline[DH_MAX_Q] = { 0 };
-    int maxline = 0, maxcol = 0;
-    for (int i = 0; i < L; i++) {
-        s_link *l = &s->link[i];
-        if (nonconst(s, &l->f[1], "a") || nonconst(s, &l->f[2], "alpha")) return NULL;
-        if (l->f[0].v.nt && l->f[3].v.nt) { fail(s, l->line, l->f[0].col, "joint variable in both theta and d"); return NULL; }
-        const field *jf = l->f[3].v.nt ? &l->f[3] : &l->f[0];
-        int type = l->f[3].v.nt ? DH_REVOLUTE : l->f[0].v.nt ? DH_PRISMATIC : DH_FIXED;
-        for (int t = 0; t < jf->v.nt; t++) {
-            int q = jf->v.q[t];
-            if (qtype[q] && qtype[q] != type) {
-                fail(s, l->line, jf->col, "q%d drives a %s joint here but a %s joint at line %d", q + 1,
-                     type == DH_REVOLUTE ? "revolute" : "prismatic", type == DH_REVOLUTE ? "prismatic" : "revolute", qline[q]);
-                return NULL;
-            }
-            if (!qtype[q]) { qtype[q] = type; qline[q] = l->line; }
-            if (q + 1 > nq) { nq = q + 1; maxline = l->line; maxcol = jf->col; }
-            nterm++;
-        }
-    }
-    if (nq == 0) { fail(s, s->link[0].line, 1, "no joint variable: every link is fixed"); return NULL; }
-    for (int q = 0; q < nq; q++)
-        if (!qtype[q]) { fail(s, maxline, maxcol, "q%d is used, but q%d is never used", nq, q + 1); return NULL; }
-
-    /* limits and configurations in the file's units */
-    for (int i = 0; i < s->nlimit; i++)
-        if (s->limit[i].q >= nq) { fail(s, s->limit[i].line, s->limit[i].col, "limit for q%d, but the robot has %d coordinates", s->limit[i].q + 1, nq); return NULL; }
-    for (int i = 0; i < s->ndrive; i++)
-        if (s->drive[i].q >= nq) { fail(s, s->drive[i].line, s->drive[i].col, "drive for q%d, but the robot has %d coordinates", s->drive[i].q + 1, nq); return NULL; }
-    for (int i = 0; i < s->nconfig; i++)
-        if (s->config[i].nv != nq) {
-            fail(s, s->config[i].line, s->config[i].col, "config '%s' has %d value%s, the robot has %d coordinates",
-                 s->config[i].name, s->config[i].nv, s->config[i].nv == 1 ? "" : "s", nq);
-            return NULL;
-        }
-
-    /* bodies */
-    int body_of[DH_MAX_LINKS];
-    for (int i = 0; i < L; i++) body_of[i] = -1;
-    for (int b = 0; b < s->nbody; b++) {
-        s_body *bd = &s->body[b];
-        double lv = bd->link.v.c;
-        if (lv != floor(lv) || lv < 1 || lv > L) { fail(s, bd->line, bd->link.col, "body: link number must be 1..%d", L); return NULL; }
-        int li = (int)lv - 1;
-        if (body_of[li] >= 0) { fail(s, bd->line, bd->link.col, "duplicate body for link %d (first at line %d)", li + 1, s->body[body_of[li]].line); return NULL; }
-        body_of[li] = b;
-        if (bd->v[0].v.c < 0) { fail(s, bd->line, bd->v[0].col, "negative mass"); return NULL; }
-        if (bd->nv == 10) {
-            double I[9] = { bd->v[4].v.c, bd->v[7].v.c, bd->v[8].v.c,
-                            bd->v[7].v.c, bd->v[5].v.c, bd->v[9].v.c,
-                            bd->v[8].v.c, bd->v[9].v.c, bd->v[6].v.c };
-            double w[3], imax = 0;
-            for (int k = 0; k < 9; k++) imax = fmax(imax, fabs(I[k]));
-            if (dhe_sym_eig(3, I, w) || w[0] < -1e-12 * imax) {
-                fail(s, bd->line, bd->v[4].col, "inertia tensor is not positive semi-definite (smallest eigenvalue %g)", w[0]);
-                return NULL;
-            }
-            double t = 1e-12 * imax;
-            if (w[0] + w[1] < w[2] - t)
-                warn(s, bd->line, bd->v[4].col, "inertia of link %d breaks the triangle inequality (principal moments %g %g %g)", li + 1, w[0], w[1], w[2]);
-        }
-    }
-
-    /* lay out the model in one block */
-    size_t bytes = 4096 + sizeof(int) * (size_t)(L * 4 + 2 + nq * 3 + nterm)
-                 + sizeof(double) * (size_t)(L * (4 + 1 + 3 + 9) + nterm + nq * (2 + 5) + s->nconfig * nq)
-                 + (size_t)s->nconfig * DH_NAME_MAX + s->nsource + s->nnotes + 2;
-    dh_model *m = calloc(1, sizeof *m);
-    char *blk = calloc(1, bytes);
-    if (!m || !blk) { free(m); free(blk); fail(s, 1, 1, "out of memory"); return NULL; }
-    bump b = { blk };
-    m->block_ = blk;
-    snprintf(m->name, sizeof m->name, "%s", s->robot);
-    snprintf(m->tool_name, sizeof m->tool_name, "%s", s->tool_name[0] ? s->tool_name : "tool");
-    m->convention = s->convention;
-    m->angles_deg = s->angles_deg;
-    m->nq = nq;
-    m->nlink = L;
-    m->nchain = s->nchain;
-    m->tool_chain = s->tool_chain;
-    m->task = s->task ? s->task : DH_TASK_ALL;
-    for (int r = 0; r < 6; r++) m->ntask += (m->task >> r) & 1;
-    if (s->seen_line[ONCE_GRAVITY]) for (int i = 0; i < 3; i++) m->gravity[i] = s->gravity[i].v.c;
-    else m->gravity[2] = -9.81;
-    xform_eval(&s->base, u, &m->base);
-    xform_eval(&s->tool, u, &m->tool);
-    for (int c = 0; c < s->nchain; c++) snprintf(m->chain_name[c], DH_NAME_MAX, "%s", s->chain_name[c]);
-
-    m->link_type = take(&b, sizeof(int) * L);
-    m->link_chain = take(&b, sizeof(int) * L);
-    m->term_first = take(&b, sizeof(int) * (L + 1));
-    m->term_q = take(&b, sizeof(int) * (nterm + 1));
-    m->link_a = take(&b, sizeof(double) * L);
-    m->link_alpha = take(&b, sizeof(double) * L);
-    m->link_d0 = take(&b, sizeof(double) * L);
-    m->link_theta0 = take(&b, sizeof(double) * L);
-    m->term_coef = take(&b, sizeof(double) * (nterm + 1));
-    m->q_revolute = take(&b, sizeof(int) * nq);
-    m->has_limit = take(&b, sizeof(int) * nq);
-    m->has_drive = take(&b, sizeof(int) * nq);
-    m->q_lo = take(&b, sizeof(double) * nq);
-    m->q_hi = take(&b, sizeof(double) * nq);
-    m->has_body = take(&b, sizeof(int) * L);
-    m->mass = take(&b, sizeof(double) * L);
-    m->com = take(&b, sizeof(double) * L * 3);
-    m->inertia = take(&b, sizeof(double) * L * 9);
-    m->drive_jm = take(&b, sizeof(double) * nq);
-    m->drive_g = take(&b, sizeof(double) * nq);
-    m->drive_b = take(&b, sizeof(double) * nq);
-    m->drive_tcp = take(&b, sizeof(double) * nq);
-    m->drive_tcn = take(&b, sizeof(double) * nq);
-    m->nconfig = s->nconfig;
-    m->config_name = take(&b, (size_t)DH_NAME_MAX * (s->nconfig + 1));
-    m->config_q = take(&b, sizeof(double) * (size_t)(s->nconfig * nq + 1));
-    m->source = take(&b, s->nsource + 1);
-    m->notes = take(&b, s->nnotes + 1);
-
-    /* a chain holds the links after its 'chain' line, so file order is chain order */
-    for (int j = L - 1; j >= 0; j--) m->chain_first[s->link[j].chain] = j;
-    m->chain_first[s->nchain] = L;
-    int t = 0;
-    for (int j = 0; j < L; j++) {
-        s_link *l = &s->link[j];
-        m->link_chain[j] = l->chain;
-        m->link_d0[j] = l->f[0].v.c;
-        m->link_a[j] = l->f[1].v.c;
-        m->link_alpha[j] = l->f[2].v.c * u;
-        m->link_theta0[j] = l->f[3].v.c * u;
-        const field *jf = l->f[3].v.nt ? &l->f[3] : &l->f[0];
-        m->link_type[j] = l->f[3].v.nt ? DH_REVOLUTE : l->f[0].v.nt ? DH_PRISMATIC : DH_FIXED;
-        m->term_first[j] = t;
-        for (int x = 0; x < jf->v.nt; x++) { m->term_q[t] = jf->v.q[x]; m->term_coef[t] = jf->v.a[x]; t++; }
-        int bi = body_of[j];
-        if (bi >= 0) {
-            s_body *bd = &s->body[bi];
-            m->has_body[j] = 1;
-            m->has_dynamics = 1;
-            m->mass[j] = bd->v[0].v.c;
-            for (int i = 0; i < 3; i++) m->com[3 * j + i] = bd->v[1 + i].v.c;
-            if (bd->nv == 10) {
-                double I[9] = { bd->v[4].v.c, bd->v[7].v.c, bd->v[8].v.c,
-                                bd->v[7].v.c, bd->v[5].v.c, bd->v[9].v.c,
-                                bd->v[8].v.c, bd->v[9].v.c, bd->v[6].v.c };
-                memcpy(m->inertia + 9 * j, I, sizeof I);
-            }
-        }
-    }
-    m->term_first[L] = t;
-    m->nterm = t;
-    for (int q = 0; q < nq; q++) m->q_revolute[q] = qtype[q] == DH_REVOLUTE;
-    for (int i = 0; i < s->nlimit; i++) {
-        int q = s->limit[i].q;
-        double uq = m->q_revolute[q] ? u : 1;
-        m->has_limit[q] = 1;
-        m->q_lo[q] = s->limit[i].lo.v.c * uq;
-        m->q_hi[q] = s->limit[i].hi.v.c * uq;
-    }
-    for (int i = 0; i < s->ndrive; i++) {
-        s_drive *d = &s->drive[i];
-        int q = d->q;
-        m->has_drive[q] = 1;
-        m->has_drive_data = 1;
-        m->drive_g[q] = d->set[1] ? d->v[1].v.c : 1;
-        m->drive_jm[q] = d->v[0].v.c;
-        m->drive_b[q] = d->v[2].v.c;
-        m->drive_tcp[q] = d->v[3].v.c;
-        m->drive_tcn[q] = d->v[4].v.c;
-        if (m->drive_jm[q] < 0) { fail(s, d->line, d->v[0].col, "negative motor inertia"); dh_free(m); return NULL; }
-    }
-    for (int c = 0; c < s->nconfig; c++) {
-        snprintf(m->config_name[c], DH_NAME_MAX, "%s", s->config[c].name);
-        for (int q = 0; q < nq; q++) {
-            double x = s->config[c].v[q].v.c * (m->q_revolute[q] ? u : 1);
-            m->config_q[c * nq + q] = x;
-            if (m->has_limit[q] && (x < m->q_lo[q] || x > m->q_hi[q]))
-                warn(s, s->config[c].line, s->config[c].v[q].col, "config '%s': q%d is outside its limits", s->config[c].name, q + 1);
-        }
-    }
-    if (s->nsource) memcpy(m->source, s->source, s->nsource);
-    if (s->nnotes) memcpy(m->notes, s->notes, s->nnotes);
-    return m;
-}
-
 static void spec_free(spec *s)
 {
-    for (int i = 0; i < s->nconfig; i++) free(s->config[i].v);
-    free(s->link); free(s->body); free(s->limit); free(s->config);
-    free(s->drive); free(s->param); free(s->source); free(s->notes);
+    free(s->link); free(s->body); free(s->limit); free(s->config); free(s->cval);
+    free(s->drive); free(s->param); free(s->source); free(s->notes); free(s->warnings);
+    free(s->param_names.slot); free(s->config_names.slot);
 }
 
-dh_model *dh_load_buffer(const char *name, const char *text, size_t len,
-                         dh_diag *diag, char *warnbuf, size_t warnsize)
+dh_model *dh_load_buffer(const char *name, const char *text, size_t len, dh_diag *diag)
 {
     spec s;
     memset(&s, 0, sizeof s);
     s.file = name;
     s.diag = diag;
-    s.warn = warnbuf;
-    s.warnsize = warnsize;
-    if (warnbuf && warnsize) warnbuf[0] = 0;
     memset(diag, 0, sizeof *diag);
     dh_model *m = NULL;
-    if (parse_text(&s, text, len) == 0) m = compile(&s);
+    if (parse_text(&s, text, len) == 0) m = dhs_compile(&s);
     spec_free(&s);
     return m;
 }
 
-dh_model *dh_load(const char *path, dh_diag *diag, char *warnbuf, size_t warnsize)
+static char *too_big(dh_diag *diag)
+{
+    diag->line = 1; diag->col = 1;
+    snprintf(diag->msg, sizeof diag->msg, "file larger than %d MiB", MAX_FILE_BYTES >> 20);
+    return NULL;
+}
+
+/* the whole file at its real size: fstat's size when it has one, else grown as it is read;
+ * past MAX_FILE_BYTES an error, not a cut */
+static char *read_file(int fd, size_t *len, dh_diag *diag)
+{
+    struct stat st;
+    size_t cap = 1 << 16;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+        if (st.st_size > MAX_FILE_BYTES) return too_big(diag);
+        cap = (size_t)st.st_size + 1;   /* +1: EOF is seen without a regrow */
+    }
+    char *buf = NULL;
+    size_t n = 0;
+    for (;;) {
+        if (n == cap || !buf) {
+            if (buf) cap = cap * 2 > MAX_FILE_BYTES + 1 ? MAX_FILE_BYTES + 2 : cap * 2;
+            char *p = realloc(buf, cap);
+            if (!p) { free(buf); snprintf(diag->msg, sizeof diag->msg, "out of memory"); return NULL; }
+            buf = p;
+        }
+        ssize_t r = read(fd, buf + n, cap - n);
+        if (r < 0 && errno == EINTR) continue;
+        if (r < 0) { free(buf); snprintf(diag->msg, sizeof diag->msg, "%s", strerror(errno)); return NULL; }
+        if (r == 0) break;
+        n += (size_t)r;
+        if (n > MAX_FILE_BYTES) { free(buf); return too_big(diag); }
+    }
+    *len = n;
+    return buf;
+}
+
+dh_model *dh_load(const char *path, dh_diag *diag)
 {
     memset(diag, 0, sizeof *diag);
     snprintf(diag->file, sizeof diag->file, "%s", path);
-    FILE *f = fopen(path, "rb");
-    if (!f) { snprintf(diag->msg, sizeof diag->msg, "%s", strerror(errno)); return NULL; }
-    char *buf = malloc(MAX_FILE_BYTES + 1);
-    size_t n = buf ? fread(buf, 1, MAX_FILE_BYTES + 1, f) : 0;
-    int err = ferror(f) ? errno : 0;
-    fclose(f);
-    if (!buf) { snprintf(diag->msg, sizeof diag->msg, "out of memory"); return NULL; }
-    if (err) { free(buf); snprintf(diag->msg, sizeof diag->msg, "%s", strerror(err)); return NULL; }
-    if (n > MAX_FILE_BYTES) {
-        free(buf);
-        diag->line = 1; diag->col = 1;
-        snprintf(diag->msg, sizeof diag->msg, "file larger than %d MiB", MAX_FILE_BYTES >> 20);
-        return NULL;
-    }
-    dh_model *m = dh_load_buffer(path, buf, n, diag, warnbuf, warnsize);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) { snprintf(diag->msg, sizeof diag->msg, "%s", strerror(errno)); return NULL; }
+    size_t n = 0;
+    char *buf = read_file(fd, &n, diag);
+    close(fd);
+    if (!buf) return NULL;
+    dh_model *m = dh_load_buffer(path, buf, n, diag);
     free(buf);
     return m;
-}
-
-void dh_free(dh_model *m)
-{
-    if (!m) return;
-    free(m->block_);
-    free(m);
-}
-
-int dh_config_find(const dh_model *m, const char *name)
-{
-    for (int i = 0; i < m->nconfig; i++)
-        if (strcmp(m->config_name[i], name) == 0) return i;
-    return -1;
 }

@@ -13,7 +13,7 @@ FUZZ_SAN      := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recov
 FUZZ_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 -MMD -MP $(FUZZ_SAN) -Isrc
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -MMD -MP $(FUZZ_SAN) -isystem /usr/include/eigen3
 # the modules a target reaches: the parser and compiler, the records, the kernels they feed
-FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile records kin rank numio la_eigen)
+FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile model records kin rank numio la_eigen)
 FUZZ_BIN      := $(patsubst tests/fuzz/fuzz_%.c,$(FUZZ_BUILD)/fuzz_%,$(wildcard tests/fuzz/fuzz_*.c))
 # the LCM packet check (fuzz_lcm) also needs the LCM edge and the generated message code
 FUZZ_LCM_OBJ  := $(FUZZ_BUILD)/lcmio.o $(LCM_TYPES:src/%.lcm=$(FUZZ_BUILD)/gen/%.o)

@@ -51,10 +51,10 @@ R=$B/good_limits.dh
 table() {
 cat <<'EOF'
 # robot files: syntax
-file | tests/bad/number_bad.dh | 3 | @:6:8: bad number
-file | tests/bad/number_glued_bad.dh | 3 | @:6:8: bad number
+file | tests/bad/number_bad.dh | 3 | @:6:8: bad number '1.2.3'
+file | tests/bad/number_glued_bad.dh | 3 | @:6:8: bad number '2m': numbers take no unit (lengths in m, angles as the 'angles' line says)
 file | tests/bad/keyword_bad.dh | 3 | @:6:1: unknown directive 'lnik'
-file | tests/bad/column_bad.dh | 3 | @:6:12: link D A ALPHA THETA: expected 4 fields, got 3
+file | tests/bad/column_bad.dh | 3 | @:6:12: link D A ALPHA THETA: expected 4 fields, got 3: '0' '1' 'q2'
 file | tests/bad/column_extra_bad.dh | 3 | @:6:15: link D A ALPHA THETA: unexpected field '5'
 file | tests/bad/undefined_bad.dh | 3 | @:7:8: undefined name 'l2'
 file | tests/bad/nonaffine_bad.dh | 3 | @:6:14: not affine in the joint variables
@@ -118,7 +118,7 @@ file | tests/bad/convention_bad.dh | 3 | @:3:12: convention must be 'standard' o
 file | tests/bad/angles_bad.dh | 3 | @:4:8: angles must be 'deg' or 'rad', got 'grad'
 file | tests/bad/version_bad.dh | 3 | @:1:8: unsupported format version '2' (this dhsolve reads 1)
 file | tests/bad/format_late_bad.dh | 3 | @:2:1: 'format' must be the first directive
-file | tests/bad/gravity_bad.dh | 3 | @:5:16: gravity: expected 3 fields, got 2
+file | tests/bad/gravity_bad.dh | 3 | @:5:16: gravity: expected 3 fields, got 2: '0' '-9.81'
 file | tests/bad/gravity_q_bad.dh | 3 | @:5:13: joint variable not allowed here
 file | tests/bad/param_q_bad.dh | 3 | @:5:9: joint variable not allowed here
 file | tests/bad/param_reserved_bad.dh | 3 | @:5:7: 'q3' is reserved and cannot be a param

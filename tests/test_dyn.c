@@ -42,10 +42,10 @@ static double urand(double lo, double hi)
 
 static dh_model *load(const char *name)
 {
-    char path[256], warn[2048];
+    char path[256];
     dh_diag dg;
     snprintf(path, sizeof path, "robots/%s.dh", name);
-    dh_model *m = dh_load(path, &dg, warn, sizeof warn);
+    dh_model *m = dh_load(path, &dg);
     if (!m) print_error("%s:%d:%d: %s\n", dg.file, dg.line, dg.col, dg.msg);
     assert_non_null(m);
     return m;
@@ -526,7 +526,7 @@ static void t_nodata(void **st)
         "robot half\nconvention standard\ngravity 0 -9.81 0\n"
         "link 0 1 0 q1\nlink 0 0.8 0 q2\nbody 1 2 -0.5 0 0 0 0 0.1 0 0 0\n";
     dh_diag dg;
-    m = dh_load_buffer("half", txt, sizeof txt - 1, &dg, NULL, 0);
+    m = dh_load_buffer("half", txt, sizeof txt - 1, &dg);
     if (!m) print_error("%s:%d:%d: %s\n", dg.file, dg.line, dg.col, dg.msg);
     assert_non_null(m);
     assert_int_equal(dh_dyn_check(m, msg, sizeof msg), DH_DYN_NODATA);

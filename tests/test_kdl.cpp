@@ -391,8 +391,7 @@ dh_model *load(const char *robot)
 {
     std::string path = std::string("robots/") + robot + ".dh";
     dh_diag diag;
-    char warn[4096] = "";
-    dh_model *m = dh_load(path.c_str(), &diag, warn, sizeof warn);
+    dh_model *m = dh_load(path.c_str(), &diag);
     if (!m) {
         char buf[600];
         std::snprintf(buf, sizeof buf, "%s:%d:%d: %s", diag.file, diag.line, diag.col, diag.msg);

@@ -26,7 +26,7 @@ static void list_robots(void)
 static dh_model *load(const char *path)
 {
     dh_diag d;
-    dh_model *m = dh_load(path, &d, NULL, 0);
+    dh_model *m = dh_load(path, &d);
     if (!m) print_error("%s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);
     return m;
 }

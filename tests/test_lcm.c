@@ -366,7 +366,7 @@ static void env_init(env *e, const char *path, const verb *v, void (*opt)(option
 {
     memset(e, 0, sizeof *e);
     dh_diag d;
-    e->m = dh_load(path, &d, NULL, 0);
+    e->m = dh_load(path, &d);
     assert_non_null(e->m);
     e->o.verb = v->name;
     e->o.robot = path;

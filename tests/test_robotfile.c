@@ -8,7 +8,7 @@
 
 static dh_model *from(const char *text, dh_diag *d)
 {
-    return dh_load_buffer("t.dh", text, strlen(text), d, NULL, 0);
+    return dh_load_buffer("t.dh", text, strlen(text), d);
 }
 
 #define HEAD "robot t\nconvention standard\nangles deg\n"
@@ -114,12 +114,12 @@ static void test_errors_name_their_position(void **state)
         { HEAD "link 0 0 0 q1*q2\n", 4, 14, "not affine in the joint variables" },
         { HEAD "link q1 0 0 q2\n", 4, 6, "joint variable in both theta and d" },
         { HEAD "link 0 0 0 q1 + l9\n", 4, 17, "undefined name 'l9'" },
-        { HEAD "link 0 0 0\n", 4, 11, "link D A ALPHA THETA: expected 4 fields, got 3" },
+        { HEAD "link 0 0 0\n", 4, 11, "link D A ALPHA THETA: expected 4 fields, got 3: '0' '0' '0'" },
         { HEAD "link 0 0 0 q1\nlnk 0 0 0 q2\n", 5, 1, "unknown directive 'lnk'" },
         { HEAD "link 0 0 0 q1\nbody 1 -2 0 0 0\n", 5, 8, "negative mass" },
         { HEAD "link 0 0 0 q1\nrobot u\n", 5, 1, "duplicate 'robot' (first at line 1)" },
         { HEAD "link 0 0 0 q2\n", 4, 12, "q2 is used, but q1 is never used" },
-        { HEAD "link 0 0 1.2.3 q1\n", 4, 10, "bad number" },
+        { HEAD "link 0 0 1.2.3 q1\n", 4, 10, "bad number '1.2.3'" },
         { HEAD "link 0 0 0 q1\nconfig c 1 2\n", 5, 8, "config 'c' has 2 values, the robot has 1 coordinates" },
         { HEAD "link 0 a1 0 q1\n", 4, 8, "undefined name 'a1'" },
         { HEAD "link 0 q1 0 0\n", 4, 8, "joint variable not allowed in a (only theta or d may hold one)" },

@@ -522,7 +522,7 @@ int main(int argc, char **argv)
     int status = 0;
     for (const std::string &p : paths) {
         dh_diag d;
-        dh_model *m = dh_load(p.c_str(), &d, NULL, 0);
+        dh_model *m = dh_load(p.c_str(), &d);
         if (std::find(temps.begin(), temps.end(), p) != temps.end()) unlink(p.c_str());  // read: gone
         if (!m) {
             fprintf(stderr, "bench: %s:%d:%d: %s\n", d.file, d.line, d.col, d.msg);

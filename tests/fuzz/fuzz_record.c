@@ -37,7 +37,7 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     (void)argc; (void)argv;
     /* revolute joints only: any finite q gives a finite pose (run from the repository root) */
     dh_diag d;
-    m = dh_load("tests/fuzz/record.dh", &d, NULL, 0);
+    m = dh_load("tests/fuzz/record.dh", &d);
     if (!m) { fprintf(stderr, "%s:%d:%d: %s\n", d.file, d.line, d.col, d.msg); abort(); }
     CHECK(m->nq == 6);
     k = dh_kin_alloc(m);

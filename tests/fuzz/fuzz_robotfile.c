@@ -70,8 +70,7 @@ static void evaluate(const dh_model *m)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     dh_diag d;
-    char warn[2048];
-    dh_model *m = dh_load_buffer("fuzz.dh", (const char *)data, size, &d, warn, sizeof warn);
+    dh_model *m = dh_load_buffer("fuzz.dh", (const char *)data, size, &d);
     if (!m) {
         CHECK(d.msg[0] != 0);
         CHECK(strcmp(d.file, "fuzz.dh") == 0);
@@ -81,6 +80,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         CHECK(d.col <= len + 1 || (size == 0 && d.col == 1));
         return 0;
     }
+    /* every warning whole: one line each, named after the file */
+    int lines = 0;
+    for (const char *w = m->warnings; *w; lines++) {
+        CHECK(strncmp(w, "fuzz.dh:", 8) == 0);
+        const char *nl = strchr(w, '\n');
+        CHECK(nl != NULL);
+        w = nl + 1;
+    }
+    CHECK(lines == m->nwarning);
     evaluate(m);
     dh_free(m);
     return 0;
