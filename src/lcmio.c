@@ -4,11 +4,13 @@
 
 #include <lcm/lcm.h>
 #include <math.h>
+#include <regex.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "dhsolve_dynamics_t.h"
 #include "dhsolve_item_t.h"
@@ -17,10 +19,12 @@
 #include "dhsolve_pose_t.h"
 #include "dhsolve_record_t.h"
 #include "model.h"
+#include "udpm_recv.h"
 
 struct dhl {
     lcm_t *lc;
     char err[256];
+    char *url;              /* as given, or $LCM_DEFAULT_URL, or LCM's default */
     /* publisher */
     char *channel, *robot, *verb;
     int nq;
@@ -45,6 +49,11 @@ struct dhl {
     dhl_reject_fn on_reject;
     void *user;
     long rejected[DHL_NBAD];
+    /* udpm: serve's own receiver (udpm_recv.c), never liblcm's */
+    dhl_udpm *udpm;
+    regex_t listen;
+    int have_listen;
+    const char *selftest;   /* the self-test's channel while it runs */
 };
 
 static void seterr(dhl *l, const char *fmt, ...)
@@ -69,16 +78,84 @@ static double mono_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+static char *dupstr(const char *s)
+{
+    size_t n = strlen(s ? s : "") + 1;
+    char *p = malloc(n);
+    if (p) memcpy(p, s ? s : "", n);
+    return p;
+}
+
+#define DEFAULT_URL "udpm://239.255.76.67:7667?ttl=0"
+
+/* the options of file:// (mode, speed, start_timestamp): LCM 1.3.1 warns about an unknown
+ * one and ignores it, and reads numbers with strtol */
+static int check_file_options(const char *q, char *err, size_t es)
+{
+    for (const char *o = q; o && *o; ) {
+        const char *end = strchr(o, '&');
+        size_t olen = end ? (size_t)(end - o) : strlen(o);
+        char opt[128];
+        snprintf(opt, sizeof opt, "%.*s", (int)(olen < sizeof opt ? olen : sizeof opt - 1), o);
+        char *val = strchr(opt, '=');
+        if (val) *val++ = 0;
+        char *e = NULL;
+        if (!strcmp(opt, "mode")) {
+            if (!val || (strcmp(val, "r") && strcmp(val, "w") && strcmp(val, "a"))) {
+                snprintf(err, es, "file:// mode must be r, w or a");
+                return -1;
+            }
+        } else if (!strcmp(opt, "speed")) {
+            double v = val ? strtod(val, &e) : NAN;
+            if (!val || !*val || *e || !isfinite(v) || v < 0) {
+                snprintf(err, es, "file:// speed must be a number >= 0 (0: as fast as possible)");
+                return -1;
+            }
+        } else if (!strcmp(opt, "start_timestamp")) {
+            if (val) strtoll(val, &e, 10);
+            if (!val || !*val || *e) {
+                snprintf(err, es, "file:// start_timestamp must be an integer (microseconds)");
+                return -1;
+            }
+        } else {
+            snprintf(err, es, "unknown file:// option '%s' (file takes mode, speed, start_timestamp)", opt);
+            return -1;
+        }
+        o = end ? end + 1 : NULL;
+    }
+    return 0;
+}
+
+/* the URL's options, checked before LCM sees them (LCM 1.3.1 takes ttl=-1 as 255 and
+ * ttl=99999 as 159, and ignores an unknown option) */
+static int check_url(const char *url, char *err, size_t es)
+{
+    dhl_udpm_params p;
+    if (!strncmp(url, "udpm://", 7)) return dhl_udpm_parse(url, &p, err, es);
+    if (!strncmp(url, "memq://", 7) && url[7]) {
+        snprintf(err, es, "memq:// takes no address and no options");
+        return -1;
+    }
+    if (!strncmp(url, "file://", 7)) return check_file_options(strchr(url, '?') ? strchr(url, '?') + 1 : NULL, err, es);
+    return 0;
+}
+
 dhl *dhl_open(const char *url, char *err, size_t errsize)
 {
+    const char *env = getenv("LCM_DEFAULT_URL");
+    const char *u = url ? url : env && env[0] ? env : DEFAULT_URL;
+    char why[200];
+    if (check_url(u, why, sizeof why)) {
+        snprintf(err, errsize, "bad URL %s: %s", u, why);
+        return NULL;
+    }
     dhl *l = calloc(1, sizeof *l);
-    if (!l) { snprintf(err, errsize, "out of memory"); return NULL; }
-    l->lc = lcm_create(url);
+    if (!l || !(l->url = dupstr(u))) { free(l); snprintf(err, errsize, "out of memory"); return NULL; }
+    l->lc = lcm_create(u);
     if (!l->lc) {
-        const char *env = getenv("LCM_DEFAULT_URL");
-        const char *u = url ? url : env && env[0] ? env : "udpm://239.255.76.67:7667?ttl=0 (LCM's default)";
-        snprintf(err, errsize, "cannot start LCM at %s: a bad URL, or no route for multicast "
-                 "(see LCM in dhsolve(1))", u);
+        snprintf(err, errsize, "cannot start LCM at %s%s: a bad URL, or no route for multicast "
+                 "(see LCM in dhsolve(1))", u, url || (env && env[0]) ? "" : " (LCM's default)");
+        free(l->url);
         free(l);
         return NULL;
     }
@@ -89,8 +166,10 @@ void dhl_close(dhl *l)
 {
     if (!l) return;
     if (l->sub) lcm_unsubscribe(l->lc, l->sub);
+    dhl_udpm_close(l->udpm);
+    if (l->have_listen) regfree(&l->listen);
     lcm_destroy(l->lc);
-    free(l->channel); free(l->robot); free(l->verb);
+    free(l->url); free(l->channel); free(l->robot); free(l->verb);
     free(l->buf); free(l->pool); free(l->rec_items); free(l->scalars); free(l->sbuf);
     free(l);
 }
@@ -106,16 +185,14 @@ void dhl_default_channel(const char *verb, char *out, size_t size)
 }
 long dhl_published(const dhl *l) { return l->npub; }
 
-static char *dupstr(const char *s)
-{
-    size_t n = strlen(s ? s : "") + 1;
-    char *p = malloc(n);
-    if (p) memcpy(p, s ? s : "", n);
-    return p;
-}
-
 int dhl_publisher(dhl *l, const char *channel, const char *robot, int nq, const char *verb, double rate)
 {
+    /* LCM refuses a longer channel only at the first udpm publish, after a record is out */
+    size_t cl = strlen(channel ? channel : "");
+    if (cl > DHL_CHANNEL_MAX || cl == 0) {
+        seterr(l, "the channel name has %zu characters; LCM takes 1 to %d", cl, DHL_CHANNEL_MAX);
+        return -1;
+    }
     free(l->channel); free(l->robot); free(l->verb);
     l->channel = dupstr(channel);
     l->robot = dupstr(robot);
@@ -470,11 +547,39 @@ static int reject(char *why, size_t ws, int code, const char *fmt, ...)
     return code;
 }
 
+size_t dhl_state_max_size(int nq)
+{
+    /* hash, utime, seq, the robot name (length and up to sizeof robot bytes), t, the four
+     * lengths, and four vectors of nq doubles */
+    return 8 + 8 + 8 + 4 + sizeof ((dhl_state *)0)->robot + 8 + 16 + (size_t)32 * (size_t)(nq > 0 ? nq : 0);
+}
+
+/* s as printable ASCII for a message: a byte outside ' '..'~', a backslash or a quote
+ * as \xHH, so a name from a packet cannot forge a line or move a terminal's cursor */
+static const char *escaped(const char *s, char *out, size_t size)
+{
+    static const char hex[] = "0123456789abcdef";
+    size_t k = 0;
+    for (const unsigned char *c = (const unsigned char *)s; *c && k + 5 < size; c++) {
+        if (*c >= ' ' && *c <= '~' && *c != '\\' && *c != '\'') out[k++] = (char)*c;
+        else {
+            out[k++] = '\\'; out[k++] = 'x';
+            out[k++] = hex[*c >> 4]; out[k++] = hex[*c & 15];
+        }
+    }
+    out[k] = 0;
+    return out;
+}
+
 int dhl_check_state(const void *data, size_t len, int nq, const char *robot, int need,
                     dhl_state *s, double *buf, char *why, size_t ws)
 {
     const unsigned char *p = data;
     memset(s, 0, sizeof *s);
+    /* before reading a byte: a length is only trusted up to the largest state */
+    if (len > dhl_state_max_size(nq))
+        return reject(why, ws, DHL_BAD_SIZE, "%zu bytes: longer than the largest joint state of "
+                      "this robot (%zu bytes)", len, dhl_state_max_size(nq));
     if (len < 8)
         return reject(why, ws, DHL_BAD_SIZE, "%zu bytes: too short for a message", len);
     if ((int64_t)rd64(p) != __dhsolve_joint_state_t_get_hash())
@@ -534,27 +639,93 @@ int dhl_check_state(const void *data, size_t len, int nq, const char *robot, int
         }
         *dst[i] = cnt[i] ? v : NULL;
     }
-    if (robot && s->robot[0] && (long_name || strcmp(s->robot, robot)))
-        return reject(why, ws, DHL_BAD_ROBOT, "for robot '%s', this is '%s'", s->robot, robot);
+    if (robot && s->robot[0] && (long_name || strcmp(s->robot, robot))) {
+        char e1[4 * sizeof s->robot + 8], e2[4 * sizeof s->robot + 8];
+        return reject(why, ws, DHL_BAD_ROBOT, "for robot '%s%s', this is '%s'", escaped(s->robot, e1, sizeof e1),
+                      long_name ? "..." : "", escaped(robot, e2, sizeof e2));
+    }
     return -1;
 }
 
 /* ---- subscribing ---- */
 
-static void on_raw(const lcm_recv_buf_t *rb, const char *channel, void *user)
+/* one message on a subscribed channel: checked, then answered or counted */
+static void take_message(dhl *l, const void *data, size_t len)
 {
-    dhl *l = user;
-    if (l->channel && !strcmp(channel, l->channel)) return;     /* our own answers */
-    char why[200];
+    char why[400];
     dhl_state s;
-    int r = dhl_check_state(rb->data, rb->data_size, l->sub_nq, l->sub_robot, l->sub_need, &s,
-                            l->sbuf, why, sizeof why);
+    int r = dhl_check_state(data, len, l->sub_nq, l->sub_robot, l->sub_need, &s, l->sbuf, why, sizeof why);
     if (r >= 0) {
         l->rejected[r]++;
         if (l->on_reject) l->on_reject(l->user, r, why);
         return;
     }
     l->on_state(l->user, &s);
+}
+
+static void on_raw(const lcm_recv_buf_t *rb, const char *channel, void *user)
+{
+    dhl *l = user;
+    if (l->channel && !strcmp(channel, l->channel)) return;     /* our own answers */
+    take_message(l, rb->data, rb->data_size);
+}
+
+/* udpm: the channels serve takes, decided from the first datagram of a message */
+static int udpm_want(void *user, const char *channel)
+{
+    dhl *l = user;
+    if (l->selftest) return !strcmp(channel, l->selftest);
+    if (l->channel && !strcmp(channel, l->channel)) return 0;
+    return !regexec(&l->listen, channel, 0, NULL, 0);
+}
+
+/* liblcm's self-test, on serve's socket: a datagram to the group must come back (a
+ * firewall or a missing route drops it) */
+static int udpm_selftest(dhl *l)
+{
+    char token[64];
+    int n = snprintf(token, sizeof token, "dhsolve self test %ld %lld", (long)getpid(), (long long)dhl_now_us());
+    l->selftest = "LCM_SELF_TEST";
+    int ok = 0;
+    if (lcm_publish(l->lc, l->selftest, token, (unsigned)n) == 0) {
+        double end = mono_s() + 3;
+        while (!ok && mono_s() < end) {
+            const char *ch;
+            const void *d;
+            size_t sz;
+            int r = dhl_udpm_recv(l->udpm, 100, &ch, &d, &sz, l->err, sizeof l->err);
+            if (r < 0) break;
+            ok = r > 0 && sz == (size_t)n && !memcmp(d, token, sz);
+        }
+    }
+    l->selftest = NULL;
+    return ok ? 0 : -1;
+}
+
+static int subscribe_udpm(dhl *l, const char *channel)
+{
+    dhl_udpm_params p;
+    char pat[300], e[256];
+    if (dhl_udpm_parse(l->url, &p, e, sizeof e)) { seterr(l, "bad URL %s: %s", l->url, e); return -1; }
+    if (p.transmit_only) { seterr(l, "cannot receive: the URL says transmit_only=1"); return -1; }
+    /* LCM anchors a subscription's regex at both ends */
+    snprintf(pat, sizeof pat, "^(%s)$", channel);
+    int rc = regcomp(&l->listen, pat, REG_EXTENDED | REG_NOSUB);
+    if (rc) {
+        regerror(rc, &l->listen, e, sizeof e);
+        seterr(l, "the channel pattern '%s' is not a regular expression: %s", channel, e);
+        return -1;
+    }
+    l->have_listen = 1;
+    l->udpm = dhl_udpm_open(&p, dhl_state_max_size(l->sub_nq), udpm_want, l, e, sizeof e);
+    if (!l->udpm) { seterr(l, "cannot receive on channel %s: %s", channel, e); return -1; }
+    if (udpm_selftest(l)) {
+        seterr(l, "cannot receive on channel %s: the udpm self-test failed (a datagram to the group "
+               "did not come back: check the multicast route and the firewall)", channel);
+        return -1;
+    }
+    l->rx_ok = 1;
+    return 0;
 }
 
 int dhl_subscribe(dhl *l, const char *channel, int nq, const char *robot, int need,
@@ -569,14 +740,19 @@ int dhl_subscribe(dhl *l, const char *channel, int nq, const char *robot, int ne
     l->on_state = on_state;
     l->on_reject = on_reject;
     l->user = user;
-    /* for udpm this opens the receive socket and runs LCM's self-test (up to 10 s) */
-    l->sub = lcm_subscribe(l->lc, channel, on_raw, l);
-    if (!l->sub || lcm_get_fileno(l->lc) < 0) {
-        seterr(l, "cannot receive on channel %s: LCM's receive side did not start (the udpm "
-               "self-test failed: check the multicast route and the firewall)", channel);
+    if (!strncmp(l->url, "udpm://", 7)) return subscribe_udpm(l, channel);
+    /* liblcm's receivers of the other network providers trust their packets as udpm's do */
+    if (strncmp(l->url, "memq://", 7) && strncmp(l->url, "file://", 7)) {
+        seterr(l, "cannot receive over %s: joint states come over udpm://, file:// or memq://", l->url);
         return -1;
     }
-    lcm_subscription_set_queue_capacity(l->sub, 0);     /* unlimited: no silent drops */
+    l->sub = lcm_subscribe(l->lc, channel, on_raw, l);
+    if (!l->sub || lcm_get_fileno(l->lc) < 0) {
+        seterr(l, "cannot receive on channel %s: LCM's receive side did not start", channel);
+        return -1;
+    }
+    /* in-process (memq) or read on demand (file): bounded by the publisher, none dropped */
+    lcm_subscription_set_queue_capacity(l->sub, 0);
     l->rx_ok = 1;
     return 0;
 }
@@ -585,6 +761,14 @@ int dhl_handle(dhl *l, int timeout_ms)
 {
     /* LCM 1.3.1 aborts in lcm_handle_timeout when its receive side failed (FD_SET(-1)) */
     if (!l->rx_ok) { seterr(l, "not subscribed"); return -1; }
+    if (l->udpm) {
+        const char *ch;
+        const void *d;
+        size_t sz;
+        int r = dhl_udpm_recv(l->udpm, timeout_ms, &ch, &d, &sz, l->err, sizeof l->err);
+        if (r > 0) take_message(l, d, sz);
+        return r;
+    }
     int r = lcm_handle_timeout(l->lc, timeout_ms < 0 ? 0 : timeout_ms);
     if (r < 0) seterr(l, "LCM stopped (an error, or the end of a file:// log)");
     return r > 0 ? 1 : r;
@@ -596,4 +780,9 @@ long dhl_rejected(const dhl *l, int why)
     long n = 0;
     for (int i = 0; i < DHL_NBAD; i++) n += l->rejected[i];
     return n;
+}
+
+long dhl_dropped(const dhl *l, int why)
+{
+    return l->udpm ? dhl_udpm_dropped(l->udpm, why) : 0;
 }

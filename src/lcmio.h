@@ -19,13 +19,17 @@
 #include <stdint.h>
 
 #include "out.h"
+#include "udpm_recv.h"
 
 typedef struct dhl dhl;
 
 enum dhl_type { DHL_POSE, DHL_JACOBIAN, DHL_DYNAMICS, DHL_JOINT_STATE, DHL_RECORD };
 
-/* open LCM at url (NULL: $LCM_DEFAULT_URL, else LCM's default udpm).  returns NULL with
- * err filled when LCM cannot start (bad url, no multicast route).  allocates. */
+/* open LCM at url (NULL: $LCM_DEFAULT_URL, else LCM's default udpm).  the URL's options
+ * are checked first (udpm: ttl 0-255, port 1-65535, recv_buf_size 1 B-1 GiB,
+ * transmit_only; file: mode, speed, start_timestamp; memq: none; an unknown one is an
+ * error).  returns NULL with err filled when the URL is bad or LCM cannot start (no
+ * multicast route).  allocates. */
 dhl *dhl_open(const char *url, char *err, size_t errsize);
 /* unsubscribe and close; a file:// log is complete only after this */
 void dhl_close(dhl *l);
@@ -35,8 +39,9 @@ void *dhl_lcm(dhl *l);
 
 /* ---- publishing ---- */
 
-/* where and as whom dhl_publish publishes: channel, the robot's name and n, the verb's
- * name (record_t), and rate (messages/s, 0 = unpaced).  copies the strings. */
+/* where and as whom dhl_publish publishes: channel (1 to 63 bytes, as LCM takes it; -1
+ * otherwise), the robot's name and n, the verb's name (record_t), and rate (messages/s,
+ * 0 = unpaced).  copies the strings. */
 int dhl_publisher(dhl *l, const char *channel, const char *robot, int nq, const char *verb, double rate);
 /* from now on records carry this utime and seq (serve: the request's); without it a
  * record carries the current time and seq 0, 1, 2, ... */
@@ -76,7 +81,12 @@ typedef struct {
     const double *q, *qd, *qdd, *tau;
 } dhl_state;
 
-/* check one packet before anything decodes it: the fingerprint, every declared size
+/* the largest joint_state_t a robot of nq coordinates accepts: 116 + 32 nq bytes (a robot
+ * name of up to 64 bytes) */
+size_t dhl_state_max_size(int nq);
+
+/* check one packet before anything decodes it: its length against dhl_state_max_size
+ * (before reading a byte), the fingerprint, every declared size
  * against the bytes that are there (exactly, no trailing bytes), n == nq, qd/qdd/tau of
  * length 0 or n, the vectors in need, finite numbers, and the robot name ("" is any).
  * buf holds 4 * nq doubles and receives the vectors.  returns -1 when the packet is
@@ -90,16 +100,22 @@ int dhl_encode_state(dhl *l, const dhl_state *s, const void **data);
 typedef void (*dhl_state_fn)(void *user, const dhl_state *s);
 typedef void (*dhl_reject_fn)(void *user, int why, const char *msg);
 
-/* subscribe to joint states on channel (an LCM regex, anchored) with an unlimited queue;
- * every packet goes through dhl_check_state, then to on_state or on_reject.  packets on
- * the publisher's own channel are ignored.  -1 when LCM's receive side cannot start
- * (the udpm self-test failed). */
+/* subscribe to joint states on channel (a regex, anchored at both ends); every packet
+ * goes through dhl_check_state, then to on_state or on_reject.  packets on the publisher's
+ * own channel are ignored.  udpm:// is received by udpm_recv.c, never by liblcm (its
+ * reassembly of untrusted datagrams overflows), with a POSIX extended regex, a
+ * reassembly store bounded by dhl_state_max_size and no queue but the socket's buffer;
+ * memq:// and file:// go through liblcm (GLib regex; in-process or read on demand);
+ * other providers are refused.  -1 when the receive side cannot start (a bad pattern,
+ * the udpm self-test failed). */
 int dhl_subscribe(dhl *l, const char *channel, int nq, const char *robot, int need,
                   dhl_state_fn on_state, dhl_reject_fn on_reject, void *user);
 /* wait up to timeout_ms for one message and handle it: > 0 handled, 0 timed out,
  * -1 an error or the end of a file:// log */
 int dhl_handle(dhl *l, int timeout_ms);
 long dhl_rejected(const dhl *l, int why);   /* why < 0: all */
+/* udpm datagrams that never became a message, by enum dhl_drop (why < 0: all) */
+long dhl_dropped(const dhl *l, int why);
 
 /* microseconds since the epoch */
 int64_t dhl_now_us(void);

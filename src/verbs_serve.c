@@ -2,21 +2,40 @@
  * --listen) and answers each with the result of VERB on VERB's channel (DHSOLVE_<VERB>,
  * or --channel), carrying the request's utime and seq.  a packet that fails the checks
  * of dhl_check_state is counted and reported, never decoded; serve goes on.  it stops on
- * SIGINT or SIGTERM, or after --count answered requests. */
+ * SIGINT or SIGTERM, or after --count answered requests, and always ends with its count
+ * line: when standard output is blocked (a reader that does not read) a second after
+ * the signal, what it still holds is given up, so serve never hangs and never dies by
+ * EINTR. */
 #include "cli.h"
 #include "lcmio.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SHOW_REJECTS 10     /* rejected packets reported one by one; then only counted */
 
-static volatile sig_atomic_t stop_signal;
+static volatile sig_atomic_t stop_signal, in_output, discarded;
+static int devnull = -1;
 
-static void on_signal(int sig) { stop_signal = sig; }
+/* SA_RESTART: a write to a slow stdout goes on (poll still ends at once).  a stop while
+ * writing arms a one-second alarm; if the write still blocks then, stdout becomes
+ * /dev/null and the restarted write returns */
+static void on_signal(int sig)
+{
+    int e = errno;
+    if (sig != SIGALRM) {
+        stop_signal = sig;
+        if (in_output) alarm(1);
+    } else if (in_output && devnull >= 0 && dup2(devnull, STDOUT_FILENO) >= 0) {
+        discarded = 1;
+    }
+    errno = e;
+}
 
 typedef struct {
     ctx *c;
@@ -37,8 +56,11 @@ static void on_state(void *user, const dhl_state *s)
     dhl_stamp(c->lcm, s->utime, s->seq);
     char where[160];
     snprintf(where, sizeof where, "%s seq %lld", st->channel, (long long)s->seq);
+    in_output = 1;
     if (c->record(c, c->target, st->rec, where)) st->failed++;
     else st->answered++;
+    in_output = 0;
+    if (stop_signal) alarm(0);
 }
 
 static void on_reject(void *user, int why, const char *msg)
@@ -50,7 +72,9 @@ static void on_reject(void *user, int why, const char *msg)
     snprintf(b, sizeof b, "serve: warning: %s: rejected a packet (%s): %s%s", st->channel,
              dhl_reject_name(why), msg,
              st->rejected == SHOW_REJECTS ? " (further rejected packets are only counted)" : "");
+    in_output = 1;
     st->c->warn(st->c, b);
+    in_output = 0;
 }
 
 static int setup_serve(ctx *c)
@@ -97,19 +121,24 @@ static int run_serve(ctx *c)
         free(st.rec);
         return EXIT_USAGE;
     }
-    struct sigaction sa, old_int, old_term;
+    struct sigaction sa, old_int, old_term, old_alrm;
     memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;      /* no SA_RESTART: a wait ends at once */
+    sa.sa_handler = on_signal;
+    sa.sa_flags = SA_RESTART;
     sigemptyset(&sa.sa_mask);
-    stop_signal = 0;
+    stop_signal = in_output = discarded = 0;
+    devnull = open("/dev/null", O_WRONLY | O_CLOEXEC);
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
+    sigaction(SIGALRM, &sa, &old_alrm);
 
-    char b[400], ch[128];
+    char b[600], ch[128];
     if (o->channel) snprintf(ch, sizeof ch, "%s", o->channel);
     else dhl_default_channel(t->name, ch, sizeof ch);
     snprintf(b, sizeof b, "serve: %s answers %s on %s", t->name, st.channel, ch);
+    in_output = 1;
     c->warn(c, b);
+    in_output = 0;
     int status = 0;
     while (!stop_signal && !(o->count > 0 && st.answered + st.failed >= o->count)) {
         int r = dhl_handle(l, 100);
@@ -119,18 +148,34 @@ static int run_serve(ctx *c)
             break;
         }
     }
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
 
-    /* the closing count, on stderr */
+    /* the closing count, on stderr: answers, failures, rejects and drops by reason */
     int k = snprintf(b, sizeof b, "serve: %ld answered, %ld failed, %ld rejected", st.answered,
                      st.failed, st.rejected);
     for (int i = 0; i < DHL_NBAD && k < (int)sizeof b; i++)
         if (dhl_rejected(l, i))
             k += snprintf(b + k, sizeof b - (size_t)k, " %s=%ld", dhl_reject_name(i), dhl_rejected(l, i));
+    if (k < (int)sizeof b)
+        k += snprintf(b + k, sizeof b - (size_t)k, ", %ld dropped", dhl_dropped(l, -1));
+    for (int i = 0; i < DHL_NDROP && k < (int)sizeof b; i++)
+        if (dhl_dropped(l, i))
+            k += snprintf(b + k, sizeof b - (size_t)k, " %s=%ld", dhl_drop_name(i), dhl_dropped(l, i));
     if (stop_signal && k < (int)sizeof b)
-        snprintf(b + k, sizeof b - (size_t)k, "; stopped by %s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+        k += snprintf(b + k, sizeof b - (size_t)k, "; stopped by %s", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+    /* the answers before the line: after a stop, a blocked stdout gets one second */
+    in_output = 1;
+    if (stop_signal) alarm(1);
+    fflush(stdout);
+    alarm(0);
+    if (discarded && k < (int)sizeof b)
+        snprintf(b + k, sizeof b - (size_t)k, "; standard output was blocked: its last answers were not written");
     c->warn(c, b);
+    in_output = 0;
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    sigaction(SIGALRM, &old_alrm, NULL);
+    if (devnull >= 0) close(devnull);
+    devnull = -1;
     free(st.rec);
     errno = 0;
     if (!status && st.failed) {

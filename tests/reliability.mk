@@ -16,7 +16,7 @@ FUZZ_CXXFLAGS := -std=c++17 -g -O1 -MMD -MP $(FUZZ_SAN) -isystem /usr/include/ei
 FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile records kin rank numio la_eigen)
 FUZZ_BIN      := $(patsubst tests/fuzz/fuzz_%.c,$(FUZZ_BUILD)/fuzz_%,$(wildcard tests/fuzz/fuzz_*.c))
 # the LCM packet check (fuzz_lcm) also needs the LCM edge and the generated message code
-FUZZ_LCM_OBJ  := $(FUZZ_BUILD)/lcmio.o $(LCM_TYPES:src/%.lcm=$(FUZZ_BUILD)/gen/%.o)
+FUZZ_LCM_OBJ  := $(FUZZ_BUILD)/lcmio.o $(FUZZ_BUILD)/udpm_recv.o $(LCM_TYPES:src/%.lcm=$(FUZZ_BUILD)/gen/%.o)
 FUZZ_CFLAGS   += -I$(GEN_C)
 
 $(FUZZ_BUILD)/%.o: src/%.c
@@ -34,6 +34,9 @@ $(FUZZ_BUILD)/gen/%.o: $(GEN_C)/%.c $(GEN_H)
 $(FUZZ_BUILD)/lcmio.o: $(GEN_H)
 $(FUZZ_BUILD)/fuzz_lcm: $(FUZZ_LCM_OBJ)
 $(FUZZ_BUILD)/fuzz_lcm: FUZZ_LIBS = $(FUZZ_LCM_OBJ) $(LCM_LIBS) -lpthread
+# serve's udpm receiver (datagrams, reassembly) feeding the same check
+$(FUZZ_BUILD)/fuzz_udpm: $(FUZZ_LCM_OBJ)
+$(FUZZ_BUILD)/fuzz_udpm: FUZZ_LIBS = $(FUZZ_LCM_OBJ) $(LCM_LIBS) -lpthread
 
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@.o

@@ -2,7 +2,7 @@
  * packet passes before anything decodes it.  input: one byte of options (need bits, which
  * robot name to expect), then the packet.  an independent reading of the joint_state_t
  * wire format here gives the verdict the check must reach, reason for reason in the
- * documented order (fingerprint, sizes, n, needed vectors, finite numbers, robot); a packet
+ * documented order (the largest state, fingerprint, sizes, n, needed vectors, finite numbers, robot); a packet
  * the check accepts must decode with LCM's own generated decoder to the same values.
  * (LCM's decoder is not fed anything else: it trusts declared lengths.)
  * build and run: make fuzz (tests/fuzz/run.sh). */
@@ -41,6 +41,8 @@ static double bed(const uint8_t *p)
 /* the verdict the check must give: -1 accept, else enum dhl_reject */
 static int expected(const uint8_t *p, size_t len, const char *robot, int need)
 {
+    /* hash utime seq, a name of up to 64 bytes with its length, t, 4 lengths, 4 x NQ doubles */
+    if (len > 8 + 8 + 8 + 4 + 64 + 8 + 16 + 4 * NQ * 8) return DHL_BAD_SIZE;
     if (len < 8) return DHL_BAD_SIZE;
     if ((int64_t)be64(p) != __dhsolve_joint_state_t_get_hash()) return DHL_BAD_TYPE;
     size_t off = 8 + 8 + 8;
