@@ -782,6 +782,11 @@ long dhl_rejected(const dhl *l, int why)
     return n;
 }
 
+void dhl_sync_dropped(dhl *l)
+{
+    if (l->udpm) dhl_udpm_sync(l->udpm);
+}
+
 long dhl_dropped(const dhl *l, int why)
 {
     return l->udpm ? dhl_udpm_dropped(l->udpm, why) : 0;

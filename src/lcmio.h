@@ -116,6 +116,7 @@ int dhl_handle(dhl *l, int timeout_ms);
 long dhl_rejected(const dhl *l, int why);   /* why < 0: all */
 /* udpm datagrams that never became a message, by enum dhl_drop (why < 0: all) */
 long dhl_dropped(const dhl *l, int why);
+void dhl_sync_dropped(dhl *l);      /* the kernel's count up to now (before a count line) */
 
 /* microseconds since the epoch */
 int64_t dhl_now_us(void);

@@ -3,6 +3,7 @@
 #include "udpm_recv.h"
 
 #include <arpa/inet.h>
+#include <linux/sock_diag.h>
 #include <errno.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -360,6 +361,20 @@ void dhl_udpm_close(dhl_udpm *u)
     free(u);
 }
 
+/* the kernel's drop count now: a datagram carries the count of when it was queued, so a
+ * reader that was blocked sees the drops late; SO_MEMINFO has them (Linux 4.12) */
+void dhl_udpm_sync(dhl_udpm *u)
+{
+#if defined(SO_MEMINFO)
+    uint32_t mi[SK_MEMINFO_VARS];
+    socklen_t len = sizeof mi;
+    if (getsockopt(u->fd, SOL_SOCKET, SO_MEMINFO, mi, &len) == 0 && len > SK_MEMINFO_DROPS * sizeof mi[0] &&
+        mi[SK_MEMINFO_DROPS] > u->kernel_drops)
+        u->kernel_drops = mi[SK_MEMINFO_DROPS];
+#else
+    (void)u;
+#endif
+}
 long dhl_udpm_dropped(const dhl_udpm *u, int why)
 {
     long k = u->kernel_drops;

@@ -81,6 +81,8 @@ void dhl_udpm_close(dhl_udpm *u);
 int dhl_udpm_recv(dhl_udpm *u, int timeout_ms, const char **channel, const void **data,
                   size_t *size, char *err, size_t errsize);
 long dhl_udpm_dropped(const dhl_udpm *u, int why);  /* why < 0: all */
+/* read the kernel's drop count now (it comes with datagrams: a blocked reader sees it late) */
+void dhl_udpm_sync(dhl_udpm *u);
 long dhl_udpm_ignored(const dhl_udpm *u);
 
 #endif

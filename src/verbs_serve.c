@@ -150,6 +150,7 @@ static int run_serve(ctx *c)
     }
 
     /* the closing count, on stderr: answers, failures, rejects and drops by reason */
+    dhl_sync_dropped(l);
     int k = snprintf(b, sizeof b, "serve: %ld answered, %ld failed, %ld rejected", st.answered,
                      st.failed, st.rejected);
     for (int i = 0; i < DHL_NBAD && k < (int)sizeof b; i++)

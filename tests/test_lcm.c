@@ -11,6 +11,10 @@
  *   test_lcm req URL LISTEN REPLY N RATE QFILE REF READY
  *                                           N joint states from QFILE, the answers vs REF
  *   test_lcm inject URL CHANNEL             malformed joint states; prints how many
+ *   test_lcm flood URL CHANNEL N [good]     N crafted datagrams of every kind (raw socket)
+ *   test_lcm bigpub URL CHANNEL N SIZE RATE N messages of SIZE bytes through liblcm
+ *   test_lcm bigsub URL CHANNEL N SIZE READY  the same through serve's receiver, whole
+ *   test_lcm logcount LOG CHANNEL          events on CHANNEL in an LCM log
  */
 #include <errno.h>
 #include <math.h>
@@ -19,6 +23,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/mman.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -344,8 +352,17 @@ static void test_binary_errors(void **st)
     assert_int_equal(sh("%s serve robots/ur5.dh fk --deg --lcm=memq:// 2>/dev/null", d), 2);
     assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm=bogus://x 2>'%s'", d, err), 2);
     assert_int_equal(sh("grep -q 'LCM: cannot start LCM at bogus://x' '%s'", err), 0);
+    /* a bad URL is refused before LCM (or a socket) sees it, with what is wrong */
     assert_int_equal(sh("%s serve robots/ur5.dh fk --lcm 'udpm://not-an-ip' 2>'%s'", d, err), 2);
-    assert_int_equal(sh("grep -q 'cannot start LCM' '%s'", err), 0);
+    assert_int_equal(sh("grep -q \"LCM: bad URL udpm://not-an-ip: 'not-an-ip' is not an IPv4 address\" '%s'", err), 0);
+    assert_int_equal(sh("%s serve robots/ur5.dh fk --lcm 'udpm://239.255.76.67:7667?ttl=-1' 2>'%s'", d, err), 2);
+    assert_int_equal(sh("grep -q \"ttl '-1' is not a number from 0 to 255\" '%s'", err), 0);
+    assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm 'udpm://239.255.76.67:7667?ttl=99999' > '%s.out' 2>'%s'", d, err, err), 2);
+    assert_int_equal(sh("test ! -s '%s.out'", err), 0);
+    /* F17: a channel LCM cannot publish on fails before the first record, not after it */
+    assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm=memq:// --channel=%s > '%s.out' 2>'%s'", d,
+                        "C123456789C123456789C123456789C123456789C123456789C123456789ABCD", err, err), 2);
+    assert_int_equal(sh("test ! -s '%s.out' && grep -q 'LCM: the channel name has 64 characters; LCM takes 1 to 63' '%s'", err, err), 0);
     /* publishing into a log opened for reading fails: exit 2 with the channel named */
     char log[300];
     snprintf(log, sizeof log, "%s/ro.lcmlog", tmpdir);
@@ -790,6 +807,334 @@ static void test_check_state_fuzz(void **st)
     dhl_close(l);
 }
 
+/* F2: a length is trusted only up to the robot's largest joint state.  liblcm 1.3.1
+ * hands over 0xFFFFFFFF for an LC02 channel without a NUL; the bytes after the packet
+ * are a guard page here, so any read past the real 200 bytes is a crash */
+static void test_check_state_bounded(void **st)
+{
+    (void)st;
+    char err[256], why[256];
+    dhl *l = dhl_open("memq://", err, sizeof err);
+    long pg = sysconf(_SC_PAGESIZE);
+    unsigned char *map = mmap(NULL, (size_t)pg * 2, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    assert_true(map != MAP_FAILED);
+    assert_int_equal(mprotect(map + pg, (size_t)pg, PROT_NONE), 0);
+    unsigned char good[4096];
+    int len = good_packet(l, good, "ur5", 6);
+    /* the robot name declares 1000 bytes: unbounded, the check's NUL search would run on */
+    put32(good + 24, 1000);
+    unsigned char *p = map + pg - len;
+    memcpy(p, good, (size_t)len);
+    dhl_state s;
+    double buf[24];
+    assert_int_equal(dhl_check_state(p, 0xFFFFFFFFu, 6, "ur5", 0, &s, buf, why, sizeof why), DHL_BAD_SIZE);
+    assert_non_null(strstr(why, "4294967295 bytes: longer than the largest joint state of this robot (308 bytes)"));
+    assert_int_equal(dhl_state_max_size(6), 308);
+    assert_int_equal(dhl_state_max_size(1), 148);
+    /* the largest one is taken: a 63-character name and all four vectors */
+    char name[64];
+    memset(name, 'r', 63);
+    name[63] = 0;
+    dhl_state big;
+    memset(&big, 0, sizeof big);
+    snprintf(big.robot, sizeof big.robot, "%s", name);
+    big.n = big.nqd = big.nqdd = big.ntau = 6;
+    big.q = big.qd = big.qdd = big.tau = qv;
+    const void *data;
+    int blen = dhl_encode_state(l, &big, &data);
+    assert_int_equal(blen, 308);
+    assert_int_equal(dhl_check_state(data, (size_t)blen, 6, name, 0, &s, buf, why, sizeof why), -1);
+    assert_int_equal(dhl_check_state(data, (size_t)blen + 1, 6, name, 0, &s, buf, why, sizeof why), DHL_BAD_SIZE);
+    munmap(map, (size_t)pg * 2);
+    dhl_close(l);
+}
+
+/* F10: a robot name from a packet is printed escaped, never raw */
+static void test_check_state_escaped(void **st)
+{
+    (void)st;
+    char err[256], why[400];
+    dhl *l = dhl_open("memq://", err, sizeof err);
+    unsigned char p[4096];
+    int len = good_packet(l, p, "x\n\033[2Jserve: 0 answered\\'", 0);
+    dhl_state s;
+    double buf[24];
+    assert_int_equal(dhl_check_state(p, (size_t)len, 6, "ur5", 0, &s, buf, why, sizeof why), DHL_BAD_ROBOT);
+    assert_string_equal(why, "for robot 'x\\x0a\\x1b[2Jserve: 0 answered\\x5c\\x27', this is 'ur5'");
+    for (const char *c = why; *c; c++) assert_true(*c >= ' ' && *c <= '~');
+    dhl_close(l);
+}
+
+/* F11, F17: URL options and the channel are checked before LCM sees them */
+static void test_url_checks(void **st)
+{
+    (void)st;
+    static const struct { const char *url, *msg; } bad[] = {
+        { "udpm://239.255.76.67:7667?ttl=-1", "ttl '-1' is not a number from 0 to 255" },
+        { "udpm://239.255.76.67:7667?ttl=99999", "ttl '99999' is not a number from 0 to 255" },
+        { "udpm://239.255.76.67:7667?ttl=", "ttl '' is not a number from 0 to 255" },
+        { "udpm://239.255.76.67:7667?ttl=1x", "ttl '1x' is not a number" },
+        { "udpm://239.255.76.67:0", "the port '0' is not a number from 1 to 65535" },
+        { "udpm://239.255.76.67:65536", "the port '65536' is not" },
+        { "udpm://239.255.76.67:-5", "the port '-5' is not" },
+        { "udpm://239.255.76.67:7667?recv_buf_size=0", "recv_buf_size '0' is not a number of bytes from 1 to 1073741824" },
+        { "udpm://239.255.76.67:7667?recv_buf_size=-1", "recv_buf_size '-1'" },
+        { "udpm://239.255.76.67:7667?recv_buf_size=1073741825", "recv_buf_size '1073741825'" },
+        { "udpm://239.255.76.67:7667?recv_buffer_size=4096", "unknown udpm option 'recv_buffer_size'" },
+        { "udpm://239.255.76.67:7667?ttl=0&bogus", "unknown udpm option 'bogus'" },
+        { "udpm://239.255.76.67:7667?transmit_only=2", "transmit_only '2' is not 0 or 1" },
+        { "udpm://not-an-ip", "'not-an-ip' is not an IPv4 address" },
+        { "udpm://10.1.2.3:7667", "10.1.2.3 is not a multicast group" },
+        { "memq://?x=1", "memq:// takes no address and no options" },
+        { "file:///tmp/x.lcmlog?mode=rw", "file:// mode must be r, w or a" },
+        { "file:///tmp/x.lcmlog?speed=-1", "file:// speed must be a number >= 0" },
+        { "file:///tmp/x.lcmlog?spede=0", "unknown file:// option 'spede'" },
+    };
+    char err[300];
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_null(dhl_open(bad[i].url, err, sizeof err));
+        if (!strstr(err, bad[i].msg) || strncmp(err, "bad URL ", 8)) {
+            print_error("%s: '%s'\n", bad[i].url, err);
+            fail();
+        }
+    }
+    setenv("LCM_DEFAULT_URL", "udpm://239.255.76.67:7667?ttl=256", 1);
+    assert_null(dhl_open(NULL, err, sizeof err));
+    unsetenv("LCM_DEFAULT_URL");
+    assert_string_equal(err, "bad URL udpm://239.255.76.67:7667?ttl=256: ttl '256' is not a number from 0 to 255");
+    /* good ones parse to LCM's meaning (not opened: that would join the group here) */
+    dhl_udpm_params p;
+    assert_int_equal(dhl_udpm_parse("udpm://", &p, err, sizeof err), 0);
+    assert_true(p.group == 0xEFFF4C43u && p.port == 7667 && p.ttl == 0 && p.recv_buf_size == 0);
+    assert_int_equal(dhl_udpm_parse("udpm://239.1.2.3:65535?ttl=255&recv_buf_size=1073741824&transmit_only=1",
+                                     &p, err, sizeof err), 0);
+    assert_true(p.group == 0xEF010203u && p.port == 65535 && p.ttl == 255 && p.recv_buf_size == 1L << 30 && p.transmit_only);
+    assert_int_equal(dhl_udpm_parse("udpm://224.0.0.251", &p, err, sizeof err), 0);
+    assert_int_equal(p.port, 7667);
+    dhl *l = dhl_open("file:///nonexistent-dir/x.lcmlog?mode=r&speed=0&start_timestamp=5", err, sizeof err);
+    assert_null(l);
+    assert_non_null(strstr(err, "cannot start LCM at file://"));
+    /* a channel LCM would refuse at the first udpm publish is refused at once */
+    l = dhl_open("memq://", err, sizeof err);
+    assert_non_null(l);
+    char ch[80];
+    memset(ch, 'C', 64);
+    ch[64] = 0;
+    assert_int_equal(dhl_publisher(l, ch, "ur5", 6, "fk", 0), -1);
+    assert_string_equal(dhl_error(l), "the channel name has 64 characters; LCM takes 1 to 63");
+    assert_int_equal(dhl_publisher(l, "", "ur5", 6, "fk", 0), -1);
+    ch[63] = 0;
+    assert_int_equal(dhl_publisher(l, ch, "ur5", 6, "fk", 0), 0);
+    dhl_close(l);
+}
+
+/* ---- serve's udpm receiver, without a socket ---- */
+
+static size_t lc02(unsigned char *p, uint32_t seq, const char *ch, const void *data, size_t n)
+{
+    put32(p, 0x4c433032); put32(p + 4, seq);
+    size_t cl = strlen(ch) + 1;
+    memcpy(p + 8, ch, cl);
+    memcpy(p + 8 + cl, data, n);
+    return 8 + cl + n;
+}
+
+static size_t lc03(unsigned char *p, uint32_t seq, uint32_t size, uint32_t off, uint16_t no, uint16_t nfrag,
+                   const char *ch, const void *data, size_t n)
+{
+    put32(p, 0x4c433033); put32(p + 4, seq); put32(p + 8, size); put32(p + 12, off);
+    p[16] = (unsigned char)(no >> 8); p[17] = (unsigned char)no;
+    p[18] = (unsigned char)(nfrag >> 8); p[19] = (unsigned char)nfrag;
+    size_t h = 20;
+    if (ch) { memcpy(p + h, ch, strlen(ch) + 1); h += strlen(ch) + 1; }
+    memcpy(p + h, data, n);
+    return h + n;
+}
+
+static int want_state(void *user, const char *ch) { (void)user; return !strcmp(ch, "DHSOLVE_STATE"); }
+
+typedef struct { const char *ch; const void *data; size_t size; } rxmsg;
+
+static int feed(dhl_rx *r, const void *pkt, size_t len, uint64_t sender, rxmsg *m)
+{
+    memset(m, 0, sizeof *m);
+    return dhl_rx_datagram(r, pkt, len, sender, &m->ch, &m->data, &m->size);
+}
+
+static void test_udpm_rx(void **st)
+{
+    (void)st;
+    static unsigned char p[70000], msg[70000];
+    for (size_t i = 0; i < sizeof msg; i++) msg[i] = (unsigned char)(i * 7 + 3);
+    dhl_rx *r = dhl_rx_new(10000, want_state, NULL);
+    rxmsg m;
+    size_t n;
+    /* LC02: the payload after the channel, as it is in the datagram */
+    n = lc02(p, 1, "DHSOLVE_STATE", msg, 200);
+    assert_int_equal(feed(r, p, n, 1, &m), 1);
+    assert_string_equal(m.ch, "DHSOLVE_STATE");
+    assert_int_equal(m.size, 200);
+    assert_memory_equal(m.data, msg, 200);
+    n = lc02(p, 1, "DHSOLVE_STATE", msg, 0);
+    assert_int_equal(feed(r, p, n, 1, &m), 1);
+    assert_int_equal(m.size, 0);
+    /* another channel: ignored, not dropped */
+    n = lc02(p, 2, "DHSOLVE_FK", msg, 200);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_ignored(r), 1);
+    assert_int_equal(dhl_rx_dropped(r, -1), 0);
+    /* F2: a channel without a NUL (the exact 21-byte packet), and one of 64 bytes */
+    n = lc02(p, 2, "DHSOLVE_STATE", "", 0) - 1;
+    assert_int_equal(n, 21);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 1);
+    char ch64[65];
+    memset(ch64, 'A', 64);
+    ch64[64] = 0;
+    n = lc02(p, 2, ch64, msg, 10);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 2);
+    /* cut headers and bad magic */
+    for (size_t cut = 0; cut < 8; cut++) assert_int_equal(feed(r, p, cut, 1, &m), 0);
+    put32(p, 0x4c433031);
+    assert_int_equal(feed(r, p, 100, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 11);
+    /* oversize: longer than the store takes */
+    n = lc02(p, 3, "DHSOLVE_STATE", msg, 10001);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_OVERSIZE), 1);
+
+    /* LC03 as liblcm sends it: fragment 0 with the channel, then in order */
+    const uint32_t total = 9000;
+    n = lc03(p, 7, total, 0, 0, 3, "DHSOLVE_STATE", msg, 4000);
+    assert_int_equal(feed(r, p, n, 5, &m), 0);
+    n = lc03(p, 7, total, 4000, 1, 3, NULL, msg + 4000, 4000);
+    assert_int_equal(feed(r, p, n, 5, &m), 0);
+    n = lc03(p, 7, total, 8000, 2, 3, NULL, msg + 8000, 1000);
+    assert_int_equal(feed(r, p, n, 5, &m), 1);
+    assert_string_equal(m.ch, "DHSOLVE_STATE");
+    assert_int_equal(m.size, total);
+    assert_memory_equal(m.data, msg, total);
+    long drops = dhl_rx_dropped(r, -1);
+
+    /* F1: the exact packet (offset 0xFFFFFFF0 in fragment 0 of a 1000-byte message) */
+    n = lc03(p, 0, 1000, 0xFFFFFFF0u, 0, 2, "DHSOLVE_STATE", msg, 32);
+    assert_int_equal(n, 66);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 12);
+    /* and its wrap in a later fragment: offset + size wraps past 2^32 */
+    n = lc03(p, 8, 1000, 0, 0, 2, "DHSOLVE_STATE", msg, 100);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    n = lc03(p, 8, 1000, 0xFFFFFFF0u, 1, 2, NULL, msg, 32);
+    assert_int_equal(feed(r, p, n, 1, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 13);
+    /* a fragment past the end, a hole, a repeat, a change of size: dropped, never copied out */
+    struct { uint32_t off; uint16_t no; size_t len; uint32_t size; } badf[] = {
+        { 100, 1, 901, 1000 },      /* past the end */
+        { 200, 1, 100, 1000 },      /* a hole */
+        { 0, 0, 100, 1000 },        /* fragment 0 again: a new start, the old one incomplete */
+        { 100, 1, 100, 999 },       /* another size */
+        { 100, 2, 100, 1000 },      /* fragment 2 of 2 */
+    };
+    for (size_t i = 0; i < sizeof badf / sizeof badf[0]; i++) {
+        n = lc03(p, 9, 1000, 0, 0, 2, "DHSOLVE_STATE", msg, 100);
+        assert_int_equal(feed(r, p, n, 2, &m), 0);
+        n = lc03(p, 9, badf[i].size, badf[i].off, badf[i].no, 2, badf[i].no ? NULL : "DHSOLVE_STATE", msg, badf[i].len);
+        assert_int_equal(feed(r, p, n, 2, &m), 0);
+    }
+    /* the message of the last case is still whole after the malformed fragment 2 of 2 */
+    n = lc03(p, 9, 1000, 100, 1, 2, NULL, msg + 100, 900);
+    assert_int_equal(feed(r, p, n, 2, &m), 1);
+    assert_memory_equal(m.data, msg, 1000);
+    /* the last one of 2 fragments that does not fill the message */
+    n = lc03(p, 10, 1000, 0, 0, 2, "DHSOLVE_STATE", msg, 100);
+    assert_int_equal(feed(r, p, n, 3, &m), 0);
+    n = lc03(p, 10, 1000, 100, 1, 2, NULL, msg, 800);
+    assert_int_equal(feed(r, p, n, 3, &m), 0);
+    /* past the end, the hole, the size and the short last one; fragment 2 of 2 is malformed */
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_FRAGMENT), 4);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_MALFORMED), 14);
+    /* the two restarts of sender 2 */
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_INCOMPLETE), 2);
+    /* F14: a 256 MiB message announced is dropped at its first fragment */
+    n = lc03(p, 11, 256u << 20, 0, 0, 4104, "DHSOLVE_STATE", msg, 65000);
+    assert_int_equal(feed(r, p, n, 4, &m), 0);
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_OVERSIZE), 2);
+    n = lc03(p, 11, 256u << 20, 65000, 1, 4104, NULL, msg, 65000);
+    assert_int_equal(feed(r, p, n, 4, &m), 0);     /* no message in the store: ignored */
+    /* fragments of other channels cost nothing: dropped at fragment 0, the rest ignored */
+    long ign = dhl_rx_ignored(r);
+    n = lc03(p, 12, 5000, 0, 0, 2, "CAMERA", msg, 3000);
+    assert_int_equal(feed(r, p, n, 6, &m), 0);
+    n = lc03(p, 12, 5000, 3000, 1, 2, NULL, msg, 2000);
+    assert_int_equal(feed(r, p, n, 6, &m), 0);
+    assert_int_equal(dhl_rx_ignored(r), ign + 2);
+    assert_true(dhl_rx_dropped(r, -1) > drops);
+    dhl_rx_free(r);
+    /* five senders, four slots: the oldest message in progress gives way */
+    r = dhl_rx_new(10000, want_state, NULL);
+    long inc = 0;
+    for (uint64_t s = 100; s < 105; s++) {
+        n = lc03(p, 1, 2000, 0, 0, 2, "DHSOLVE_STATE", msg, 1000);
+        assert_int_equal(feed(r, p, n, s, &m), 0);
+    }
+    assert_int_equal(dhl_rx_dropped(r, DHL_DROP_INCOMPLETE), inc + 1);
+    for (uint64_t s = 101; s < 105; s++) {
+        n = lc03(p, 1, 2000, 1000, 1, 2, NULL, msg + 1000, 1000);
+        assert_int_equal(feed(r, p, n, s, &m), 1);
+        assert_memory_equal(m.data, msg, 2000);
+    }
+    n = lc03(p, 1, 2000, 1000, 1, 2, NULL, msg + 1000, 1000);
+    assert_int_equal(feed(r, p, n, 100, &m), 0);
+    assert_int_equal(dhl_rx_ignored(r), 1);
+    dhl_rx_free(r);
+}
+
+/* random damage to a stream of good datagrams: under ASan nothing reads or writes out of
+ * bounds; every message out is on the wanted channel and within the store's size */
+static void test_udpm_rx_fuzz(void **st)
+{
+    (void)st;
+    static unsigned char good[8][2100], p[2200], msg[4000];
+    size_t glen[8];
+    for (size_t i = 0; i < sizeof msg; i++) msg[i] = (unsigned char)(i * 13 + 1);
+    glen[0] = lc02(good[0], 1, "DHSOLVE_STATE", msg, 300);
+    glen[1] = lc03(good[1], 2, 3000, 0, 0, 3, "DHSOLVE_STATE", msg, 1000);
+    glen[2] = lc03(good[2], 2, 3000, 1000, 1, 3, NULL, msg + 1000, 1000);
+    glen[3] = lc03(good[3], 2, 3000, 2000, 2, 3, NULL, msg + 2000, 1000);
+    glen[4] = lc02(good[4], 3, "OTHER", msg, 100);
+    glen[5] = lc03(good[5], 4, 2000, 0, 0, 2, "OTHER", msg, 1000);
+    glen[6] = lc03(good[6], 4, 2000, 1000, 1, 2, NULL, msg, 1000);
+    glen[7] = lc03(good[7], 5, 0xFFFFFFFFu, 0, 0, 65535, "DHSOLVE_STATE", msg, 2000);
+    dhl_rx *r = dhl_rx_new(3000, want_state, NULL);
+    unsigned long long seed = 11;
+    long out = 0, whole = 0;
+    for (int rep = 0; rep < 200000; rep++) {
+        int k = (int)(test_rand(&seed) * 8);
+        size_t len = glen[k];
+        memcpy(p, good[k], len);
+        int kind = (int)(test_rand(&seed) * 6);
+        size_t at = (size_t)(test_rand(&seed) * (double)len);
+        if (kind == 0) p[at] ^= (unsigned char)(1 + test_rand(&seed) * 255);
+        else if (kind == 1 && at + 4 <= len) put32(p + at, (uint32_t)(test_rand(&seed) * 4294967295.0));
+        else if (kind == 2) len = at;
+        /* a heap copy of exactly len bytes: a read past the datagram is an ASan error */
+        unsigned char *d = malloc(len ? len : 1);
+        memcpy(d, p, len);
+        rxmsg m;
+        if (feed(r, d, len, (uint64_t)(test_rand(&seed) * 3), &m)) {
+            out++;
+            assert_string_equal(m.ch, "DHSOLVE_STATE");
+            assert_true(m.size <= 3000);
+            if (m.size == 3000 && !memcmp(m.data, msg, 3000)) whole++;
+        }
+        free(d);
+    }
+    assert_true(out > 1000);
+    assert_true(whole > 100);
+    dhl_rx_free(r);
+}
+
 /* serve's path in process: joint states in, bad packets counted, answers carry the seq */
 typedef struct {
     env *e;
@@ -1071,6 +1416,9 @@ static int mode_inject(int argc, char **argv)
     int sent = 0, len;
     const int ROBOT = 24, N = 40, NQD = 44, Q = 56;
 #define SEND(l_) do { if (lcm_publish(lc, argv[1], p, (unsigned)(l_)) == 0) sent++; } while (0)
+    /* robot (first, so it is among the ten reported): another one's, with a name that
+     * would move the cursor and forge a line if printed raw */
+    len = good_packet(l, p, "ur10\033[31m\nserve: forged", 6); SEND(len);
     len = good_packet(l, p, "ur5", 6); p[3] ^= 0x40; SEND(len);                     /* type */
     len = good_packet(l, p, "ur5", 6); put32(p + N, 0x7fffffff); SEND(len);        /* size: n overflow */
     len = good_packet(l, p, "ur5", 6); put32(p + NQD, 0xfffffff0); SEND(len);      /* size: negative */
@@ -1087,12 +1435,170 @@ static int mode_inject(int argc, char **argv)
     len = good_packet(l, p, "ur5", 6);
     for (int k = 0; k < 8; k++) p[Q + 8 + k] = (unsigned char)(u >> (56 - 8 * k));
     SEND(len);                                                                     /* value */
-    len = good_packet(l, p, "ur10", 6); SEND(len);                                 /* robot */
 #undef SEND
     printf("inject: sent=%d\n", sent);
     fflush(stdout);
     dhl_close(l);
     return sent == 12 ? 0 : 1;
+}
+
+/* a raw UDP socket to the group of a udpm URL (ttl 0, looped back): for datagrams no LCM
+ * publisher would send */
+static int raw_sender(const char *url, struct sockaddr_in *to)
+{
+    dhl_udpm_params p;
+    char err[200];
+    if (dhl_udpm_parse(url, &p, err, sizeof err)) { fprintf(stderr, "test_lcm: %s\n", err); return -1; }
+    int fd = socket(AF_INET, SOCK_DGRAM, 0);
+    unsigned char ttl = (unsigned char)p.ttl, loop = 1;
+    setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl);
+    setsockopt(fd, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop);
+    memset(to, 0, sizeof *to);
+    to->sin_family = AF_INET;
+    to->sin_addr.s_addr = htonl(p.group);
+    to->sin_port = htons((uint16_t)p.port);
+    return fd;
+}
+
+/* flood URL CHANNEL N [good]: N crafted datagrams of every kind serve must survive, as
+ * fast as the socket takes them: the F1 and F2 packets, a 256 MiB message announced
+ * (F14) and its next fragments, cut headers, bad magic, bad fragment fields, wrapping
+ * offsets, 64-byte channels, oversize messages, other channels, orphan fragments, random
+ * bytes and malformed joint states; with "good" every datagram is a valid request
+ * instead (faster than serve answers) */
+static int mode_flood(int argc, char **argv)
+{
+    if (argc < 3) return 2;
+    struct sockaddr_in to;
+    int fd = raw_sender(argv[0], &to);
+    if (fd < 0) return 2;
+    const char *ch = argv[1];
+    long n = atol(argv[2]);
+    int good = argc > 3 && !strcmp(argv[3], "good");
+    char err[256];
+    dhl *l = dhl_open("memq://", err, sizeof err);
+    static unsigned char p[66000], state[4096];
+    int slen = good_packet(l, state, "ur5", 0);
+    unsigned long long seed = 20240617;
+    long sent = 0;
+    char ch64[65];
+    memset(ch64, 'D', 64);
+    ch64[64] = 0;
+    double t0 = mono();
+    for (long i = 0; i < n; i++) {
+        size_t len;
+        int kind = good ? -1 : (int)(i % 16);
+        uint32_t seq = (uint32_t)i;
+        switch (kind) {
+        case 0: len = lc03(p, 0, 1000, 0xFFFFFFF0u, 0, 2, ch, "", 0); memset(p + len, 'A', 32); len += 32; break;
+        case 1: len = lc02(p, seq, ch, "", 0) - 1; break;                       /* no NUL */
+        case 2: len = lc03(p, seq, 256u << 20, 0, 0, 4104, ch, p + 100, 1400); break;
+        case 3: len = lc03(p, seq - 2, 256u << 20, 1400, 1, 4104, NULL, p + 100, 1400); break;
+        case 4: len = (size_t)(test_rand(&seed) * 20); put32(p, 0x4c433033); break;   /* cut */
+        case 5: len = lc02(p, seq, ch, state, (size_t)slen); p[1] ^= 0x20; break;    /* magic */
+        case 6: len = lc03(p, seq, 1000, 0, 3, 2, NULL, state, 100); break;         /* no >= n */
+        case 7: len = lc03(p, seq, 1000, 0, 0, 2, ch, state, 100);                 /* then a wrap */
+                sendto(fd, p, len, 0, (struct sockaddr *)&to, sizeof to);
+                len = lc03(p, seq, 1000, 0xFFFFFFF0u, 1, 2, NULL, state, 32); break;
+        case 8: len = lc02(p, seq, ch64, state, (size_t)slen); break;
+        case 9: len = lc02(p, seq, ch, p + 1000, 60000); break;                    /* oversize */
+        case 10: len = lc02(p, seq, "DHSOLVE_OTHER", state, (size_t)slen); break;
+        case 11: len = lc03(p, seq + 7, 5000, 1000, 1, 5, NULL, state, 1000); break;  /* orphan */
+        case 12:
+            len = 1 + (size_t)(test_rand(&seed) * 1400);
+            for (size_t k = 0; k < len; k++) p[k] = (unsigned char)(test_rand(&seed) * 256);
+            break;
+        case 13: len = lc02(p, seq, ch, state, (size_t)slen); put32(p + 8 + strlen(ch) + 1 + 40, 0x7fffffff); break;
+        case 14: len = lc02(p, seq, ch, state, (size_t)slen - 3); break;            /* cut state */
+        case 15: len = lc03(p, seq, 0, 0, 0, 0, ch, "", 0); break;                  /* zeros */
+        default: put32(state + 16, (uint32_t)(i >> 32)); put32(state + 20, (uint32_t)i);
+                 len = lc02(p, seq, ch, state, (size_t)slen); break;
+        }
+        if (sendto(fd, p, len, 0, (struct sockaddr *)&to, sizeof to) >= 0) sent++;
+    }
+    double dt = mono() - t0;
+    printf("flood: sent=%ld elapsed_s=%.3f rate_per_s=%.0f\n", sent, dt, dt > 0 ? sent / dt : 0.0);
+    fflush(stdout);
+    close(fd);
+    dhl_close(l);
+    return sent == n ? 0 : 1;
+}
+
+/* bigpub URL CHANNEL N SIZE RATE: N messages of SIZE bytes through liblcm (fragmented
+ * above 64 KiB), byte k of message i = (i * 31 + k) & 255 */
+static int mode_bigpub(int argc, char **argv)
+{
+    if (argc < 5) return 2;
+    lcm_t *lc = lcm_create(argv[0]);
+    if (!lc) return 2;
+    long n = atol(argv[2]), size = atol(argv[3]);
+    double rate = atof(argv[4]), due = mono();
+    unsigned char *b = malloc((size_t)size);
+    long sent = 0;
+    for (long i = 0; i < n; i++) {
+        while (rate > 0 && due > mono()) { struct timespec d = { 0, 1000000L }; nanosleep(&d, NULL); }
+        due += rate > 0 ? 1 / rate : 0;
+        for (long k = 0; k < size; k++) b[k] = (unsigned char)((i * 31 + k) & 255);
+        if (lcm_publish(lc, argv[1], b, (unsigned)size) == 0) sent++;
+    }
+    printf("bigpub: sent=%ld size=%ld\n", sent, size);
+    free(b);
+    lcm_destroy(lc);
+    return sent == n ? 0 : 1;
+}
+
+static int want_one(void *user, const char *ch) { return !strcmp(ch, (const char *)user); }
+
+/* bigsub URL CHANNEL N SIZE READY: serve's receiver (udpm_recv.c) with a store of SIZE
+ * bytes takes N messages of bigpub; each must be whole */
+static int mode_bigsub(int argc, char **argv)
+{
+    if (argc < 5) return 2;
+    dhl_udpm_params p;
+    char err[256];
+    if (dhl_udpm_parse(argv[0], &p, err, sizeof err)) { fprintf(stderr, "%s\n", err); return 2; }
+    long n = atol(argv[2]), size = atol(argv[3]);
+    dhl_udpm *u = dhl_udpm_open(&p, (size_t)size, want_one, argv[1], err, sizeof err);
+    if (!u) { fprintf(stderr, "test_lcm bigsub: %s\n", err); return 2; }
+    touch(argv[4]);
+    long got = 0, bad = 0;
+    double last = mono();
+    while (got + bad < n && mono() - last < 5) {
+        const char *ch;
+        const void *d;
+        size_t sz;
+        int r = dhl_udpm_recv(u, 100, &ch, &d, &sz, err, sizeof err);
+        if (r < 0) break;
+        if (!r) continue;
+        last = mono();
+        const unsigned char *m = d;
+        int ok = (long)sz == size;
+        /* message i starts with (31 i) & 255 and counts up from there */
+        for (long k = 0; ok && k < size; k++) ok = m[k] == (unsigned char)((m[0] + k) & 255);
+        if (ok) got++; else bad++;
+    }
+    printf("bigsub: whole=%ld bad=%ld dropped=%ld", got, bad, dhl_udpm_dropped(u, -1));
+    for (int i = 0; i < DHL_NDROP; i++) printf(" %s=%ld", dhl_drop_name(i), dhl_udpm_dropped(u, i));
+    putchar('\n');
+    dhl_udpm_close(u);
+    return got == n && !bad ? 0 : 1;
+}
+
+/* logcount LOG CHANNEL: events on CHANNEL in an LCM log */
+static int mode_logcount(int argc, char **argv)
+{
+    if (argc < 2) return 2;
+    lcm_eventlog_t *log = lcm_eventlog_create(argv[0], "r");
+    if (!log) return 2;
+    long n = 0;
+    lcm_eventlog_event_t *e;
+    while ((e = lcm_eventlog_read_next_event(log))) {
+        if (!strcmp(e->channel, argv[1])) n++;
+        lcm_eventlog_free_event(e);
+    }
+    lcm_eventlog_destroy(log);
+    printf("%ld\n", n);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -1101,6 +1607,10 @@ int main(int argc, char **argv)
     if (argc > 1 && !strcmp(argv[1], "sub")) return mode_sub(argc - 2, argv + 2);
     if (argc > 1 && !strcmp(argv[1], "req")) return mode_req(argc - 2, argv + 2);
     if (argc > 1 && !strcmp(argv[1], "inject")) return mode_inject(argc - 2, argv + 2);
+    if (argc > 1 && !strcmp(argv[1], "flood")) return mode_flood(argc - 2, argv + 2);
+    if (argc > 1 && !strcmp(argv[1], "logcount")) return mode_logcount(argc - 2, argv + 2);
+    if (argc > 1 && !strcmp(argv[1], "bigpub")) return mode_bigpub(argc - 2, argv + 2);
+    if (argc > 1 && !strcmp(argv[1], "bigsub")) return mode_bigsub(argc - 2, argv + 2);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_open),
         cmocka_unit_test(test_items_kin),
@@ -1109,6 +1619,11 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_memq_publish),
         cmocka_unit_test(test_check_state),
         cmocka_unit_test(test_check_state_fuzz),
+        cmocka_unit_test(test_check_state_bounded),
+        cmocka_unit_test(test_check_state_escaped),
+        cmocka_unit_test(test_url_checks),
+        cmocka_unit_test(test_udpm_rx),
+        cmocka_unit_test(test_udpm_rx_fuzz),
         cmocka_unit_test(test_memq_serve),
         cmocka_unit_test(test_binary_fk),
         cmocka_unit_test(test_binary_fk_all),

@@ -237,9 +237,143 @@ if start_serve bad fk --lcm "$URL" --count 1000 --quiet; then
     measure "serve after injection: $(tail -1 "$TMP/bad.err")"
     check "12 malformed joint states (bad fingerprint, n = INT32_MAX, negative and cut lengths, no NUL, trailing bytes, n != 6, NaN, another robot): each rejected and counted by reason, then 1000 requests answered" \
         eval '[ $rrc = 0 ] && [ $src = 0 ] && grep -q "1000 answered, 0 failed, 12 rejected type=1 size=7 n=2 value=1 robot=1" "$TMP/bad.err" && [ "$(grep -c "rejected a packet" "$TMP/bad.err")" = 10 ]'
+    # F10: the robot name of a packet is printed escaped: no escape sequence, no forged line
+    check "a robot name with ESC and a newline is reported escaped (ur10\\x1b[31m\\x0aserve: forged), nothing raw" \
+        eval 'grep -qF "for robot '"'"'ur10\x1b[31m\x0aserve: forged'"'"', this is '"'"'ur5'"'"'" "$TMP/bad.err" && ! grep -q "^serve: forged" "$TMP/bad.err" && ! grep -q "$(printf "\033")" "$TMP/bad.err"'
 else
     notok "serve (malformed) did not start: $(tr '\n' ' ' < "$TMP/bad.err")"
 fi
+
+# -------------------------------------- hostile datagrams (issue 17): serve receives udpm itself
+# the exact packets of the audit, from a plain socket; liblcm 1.3.1's receiver crashed on
+# both (SIGSEGV): serve must stay up and answer afterwards
+FP=$(PYTHONPATH="$PYTYPES" python3 -c 'from dhsolve import joint_state_t; print(joint_state_t._get_packed_fingerprint().hex())' 2>/dev/null)
+PYSEND='
+import socket, struct, sys, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
+g = (sys.argv[2], int(sys.argv[3]))
+if sys.argv[1] == "f1":
+    # a fragment 0 whose offset wraps liblcm'"'"'s uint32 bounds check into a 4 GB memcpy
+    s.sendto(struct.pack(">IIIIHH", 0x4C433033, 0, 1000, 0xFFFFFFF0, 0, 2) + b"DHSOLVE_STATE\0" + b"A"*32, g)
+else:
+    # liblcm keeps datagrams in a 1000 KiB ring: 700 of 2 KiB wrap it and leave, where the
+    # next one lands, a NUL after "DHSOLVE_STATE" and a joint state declaring a 2 GB name;
+    # then a channel without NUL: data_size 0xFFFFFFFF over those stale bytes
+    fill = struct.pack(">II", 0x4C433032, 1) + b"DHSOLVE_STATE\0" + bytes.fromhex(sys.argv[4]) + bytes(16) + struct.pack(">i", 0x7FFFFFF0) + b"B"*2000
+    for i in range(700):
+        s.sendto(fill, g)
+        time.sleep(0.0005)
+    time.sleep(0.2)
+    s.sendto(struct.pack(">II", 0x4C433032, 2) + b"DHSOLVE_STATE", g)
+'
+dhsolve_pid() { pgrep -P "$1" | head -1; }
+for f in f1 f2; do
+    if [ -z "$FP" ]; then notok "$f: the joint_state_t fingerprint (python3 and $PYTYPES) is missing"; continue; fi
+    if start_serve $f fk --lcm "$URL" --quiet; then
+        fg nsxe timeout 30 python3 -c "$PYSEND" $f $GROUP $PORT "$FP"
+        sleep 0.3
+        alive=0; kill -0 "$(dhsolve_pid "$SERVE")" 2>/dev/null && alive=1
+        fg nsxe timeout 30 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_FK 100 1000 "$TMP/q.txt" "$TMP/fk.ref" "$TMP/ready.$f" > "$TMP/req.$f" 2>&1; rrc=$?
+        p=$(dhsolve_pid "$SERVE"); [ -n "$p" ] && kill -TERM "$p"; wait "$SERVE"; src=$?
+        measure "serve after the $f packet: $(tail -1 "$TMP/$f.err")"
+        case $f in
+        f1) what="F1: the LC03 fragment with offset 0xFFFFFFF0 (liblcm: heap overflow, SIGSEGV)"; want="malformed=1;" ;;
+        f2) what="F2: 700 fillers and an LC02 channel without NUL (liblcm: a 4 GB message, SIGSEGV)"; want="701 dropped malformed=1 oversize=700;" ;;
+        esac
+        check "$what: serve is alive, then answers 100 requests and exits 0 on SIGTERM, the packet counted as dropped (exit $src)" \
+            eval '[ $alive = 1 ] && [ $rrc = 0 ] && [ $src = 0 ] && grep -q "serve: 100 answered, 0 failed, 0 rejected, .*$want" "$TMP/$f.err"'
+    else
+        notok "serve ($f) did not start: $(tr '\n' ' ' < "$TMP/$f.err")"
+    fi
+done
+
+# a flood of crafted datagrams of every kind (LCM_FLOOD_COUNT, 100000 by default; 10^6 by
+# hand): serve keeps answering and its memory stays bounded (VmHWM, the peak RSS)
+FLOOD=${LCM_FLOOD_COUNT:-100000}
+RSS_BOUND_KB=${LCM_RSS_BOUND_KB:-16384}
+if start_serve flood fk --lcm "$URL" --quiet; then
+    sp=$(dhsolve_pid "$SERVE")
+    hwm0=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
+    t0=$(now_ms)
+    fg nsxe timeout 600 "$TL" flood "$URL" DHSOLVE_STATE "$FLOOD" > "$TMP/flood.out" 2>&1
+    t1=$(now_ms)
+    sleep 0.5
+    fg nsxe timeout 60 "$TL" req "$URL" DHSOLVE_STATE DHSOLVE_FK 1000 5000 "$TMP/q.txt" "$TMP/fk.ref" "$TMP/ready.flood" > "$TMP/req.flood" 2>&1; rrc=$?
+    hwm=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
+    kill -TERM "$sp"; wait "$SERVE"; src=$?
+    measure "flood: $(cat "$TMP/flood.out") in $((t1 - t0)) ms; serve VmHWM ${hwm0} kB before, ${hwm} kB after"
+    measure "flood: $(tail -1 "$TMP/flood.err")"
+    check "a flood of $FLOOD crafted datagrams (16 kinds): serve alive, peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, then 1000 requests answered (lost $(field lost "$TMP/req.flood"))" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ] && [ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "serve: 1000 answered, 0 failed, [1-9][0-9]* rejected.*dropped.*malformed=" "$TMP/flood.err"'
+else
+    notok "serve (flood) did not start: $(tr '\n' ' ' < "$TMP/flood.err")"
+fi
+
+# F4 and F7: requests far faster than answers into a stdout nobody reads: no queue grows
+# (the kernel's socket buffer holds what waits, and its drops are counted), and SIGTERM
+# ends serve with status 0 and its count line instead of "Interrupted system call"
+rm -f "$TMP/blk"; mkfifo "$TMP/blk"
+sleep 60 < "$TMP/blk" & holder=$!; BGPIDS="$BGPIDS $holder"
+bg nsxe timeout 120 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" > "$TMP/blk" 2> "$TMP/blk.err"
+SERVE=$!
+if wait_grep 15 answers "$TMP/blk.err"; then
+    sp=$(dhsolve_pid "$SERVE")
+    fg nsxe timeout 120 "$TL" flood "$URL" DHSOLVE_STATE 200000 good > "$TMP/blkflood.out" 2>&1
+    sleep 0.5
+    hwm=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
+    t0=$(now_ms)
+    kill -TERM "$sp"; wait "$SERVE"; src=$?
+    t1=$(now_ms)
+    kill "$holder" 2>/dev/null
+    measure "blocked stdout: $(cat "$TMP/blkflood.out"); serve VmHWM ${hwm} kB; $(tail -1 "$TMP/blk.err")"
+    check "F4: 200000 requests into a blocked stdout: peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, the kernel's drops counted" \
+        eval '[ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "dropped kernel=[1-9]" "$TMP/blk.err"'
+    check "F7: SIGTERM to serve blocked on stdout: exit 0 in $((t1 - t0)) ms with the count line (exit $src)" \
+        eval '[ $src = 0 ] && [ $((t1 - t0)) -lt 3000 ] && grep -q "stopped by SIGTERM; standard output was blocked" "$TMP/blk.err" && ! grep -q "Interrupted" "$TMP/blk.err"'
+else
+    notok "serve (blocked stdout) did not start: $(tr '\n' ' ' < "$TMP/blk.err")"
+    kill "$holder" 2>/dev/null
+fi
+
+# real LCM publishers' fragmented messages (liblcm, and the Python module) come out of
+# serve's receiver whole; lcm-logger shares the port with it
+rm -f "$TMP/ready.big"
+bg nsxe timeout 60 "$TL" bigsub "$URL" BIG 100 200000 "$TMP/ready.big" > "$TMP/bigsub.out" 2>&1
+bsp=$!
+wait_for 15 -e "$TMP/ready.big"
+lp=""
+if command -v lcm-logger >/dev/null 2>&1; then
+    bg nsxe timeout 60 lcm-logger --lcm-url="$URL" -c BIG -f "$TMP/big.lcmlog" > "$TMP/biglogger.out" 2>&1
+    lp=$!
+    sleep 0.5
+fi
+fg nsxe timeout 60 "$TL" bigpub "$URL" BIG 100 200000 200 > "$TMP/bigpub.out" 2>&1
+wait "$bsp"; brc=$?
+measure "fragmented: $(cat "$TMP/bigpub.out"); $(cat "$TMP/bigsub.out")"
+check "100 messages of 200000 bytes (4 LC03 fragments each) from liblcm: all whole through serve's receiver" eval '[ $brc = 0 ]'
+if [ -n "$lp" ]; then
+    kill -INT "$lp"; wait "$lp"
+    nlog=$("$TL" logcount "$TMP/big.lcmlog" BIG 2>/dev/null)
+    check "lcm-logger bound the same port beside serve's receiver and logged the 100 messages ($nlog)" test "${nlog:-0}" = 100
+fi
+if [ "$PYOK" = 1 ]; then
+    rm -f "$TMP/ready.bigpy"
+    bg nsxe timeout 60 "$TL" bigsub "$URL" BIGPY 20 150000 "$TMP/ready.bigpy" > "$TMP/bigsubpy.out" 2>&1
+    bsp=$!
+    wait_for 15 -e "$TMP/ready.bigpy"
+    fg nsxe timeout 60 "$PY" -c '
+import lcm, sys, time
+lc = lcm.LCM(sys.argv[1])
+for i in range(20):
+    lc.publish("BIGPY", bytes((i * 31 + k) & 255 for k in range(150000)))
+    time.sleep(0.01)
+' "$URL"
+    wait "$bsp"; brc=$?
+    measure "fragmented (python): $(cat "$TMP/bigsubpy.out")"
+    check "20 messages of 150000 bytes from the Python lcm module: all whole through serve's receiver" eval '[ $brc = 0 ]'
+elif [ "$CI_RUN" = 1 ]; then notok "Python publisher: cannot import lcm"
+else skip "Python publisher of fragmented messages: cannot import lcm (make pydeps)"; fi
 
 # -------------------------------------- serve id: dynamics over the wire
 if start_serve id id --lcm "$URL" --count 2000 --quiet; then
