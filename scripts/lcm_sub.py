@@ -115,6 +115,13 @@ def flat(m):
     return out
 
 
+def printable(s):
+    """a channel name from the network as printable ASCII: other bytes, backslash and quote
+    as \\xHH (as dhsolve prints packet names), so it cannot forge a line or drive a terminal"""
+    b = s.encode("utf-8", "surrogateescape") if isinstance(s, str) else bytes(s)
+    return "".join(chr(c) if 32 <= c <= 126 and c not in (92, 39) else f"\\x{c:02x}" for c in b)
+
+
 def plain_line(m):
     return " ".join(fmt(float(x)) if isinstance(x, float) else str(x) for x in flat(m))
 
@@ -242,7 +249,7 @@ def main():
             if a.format == "json":
                 out.write(json_line(channel, m) + "\n")
             else:
-                out.write((f"{channel} {m.seq} " if a.seq else "") + plain_line(m) + "\n")
+                out.write((f"{printable(channel)} {m.seq} " if a.seq else "") + plain_line(m) + "\n")
 
     try:
         lc = lcm.LCM(a.url) if a.url else lcm.LCM()

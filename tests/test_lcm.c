@@ -355,10 +355,11 @@ static void test_binary_errors(void **st)
     /* a bad URL is refused before LCM (or a socket) sees it, with what is wrong */
     assert_int_equal(sh("%s serve robots/ur5.dh fk --lcm 'udpm://not-an-ip' 2>'%s'", d, err), 2);
     assert_int_equal(sh("grep -q \"LCM: bad URL udpm://not-an-ip: 'not-an-ip' is not an IPv4 address\" '%s'", err), 0);
-    assert_int_equal(sh("%s serve robots/ur5.dh fk --lcm 'udpm://239.255.76.67:7667?ttl=-1' 2>'%s'", d, err), 2);
-    assert_int_equal(sh("grep -q \"ttl '-1' is not a number from 0 to 255\" '%s'", err), 0);
-    assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm 'udpm://239.255.76.67:7667?ttl=99999' > '%s.out' 2>'%s'", d, err, err), 2);
-    assert_int_equal(sh("test ! -s '%s.out'", err), 0);
+    /* (udpm options: tests/test_lcm_netns.sh, where a socket can do no harm) */
+    assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm 'memq://?queue=5' > '%s.out' 2>'%s'", d, err, err), 2);
+    assert_int_equal(sh("test ! -s '%s.out' && grep -q 'LCM: bad URL memq://?queue=5: memq:// takes no address' '%s'", err, err), 0);
+    assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm 'file://%s/x.lcmlog?mode=w&sped=0' > '%s.out' 2>'%s'", d, tmpdir, err, err), 2);
+    assert_int_equal(sh("test ! -s '%s.out' && grep -q \"unknown file:// option 'sped'\" '%s'", err, err), 0);
     /* F17: a channel LCM cannot publish on fails before the first record, not after it */
     assert_int_equal(sh("%s fk robots/ur5.dh qz --lcm=memq:// --channel=%s > '%s.out' 2>'%s'", d,
                         "C123456789C123456789C123456789C123456789C123456789C123456789ABCD", err, err), 2);

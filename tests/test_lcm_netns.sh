@@ -115,6 +115,17 @@ if [ "$PYOK" = 1 ]; then
     "$DHSOLVE" sim "$ROBOT" qz 0.2 0 0 0 0 0 --steps 200 --lcm="file://$TMP/sim.lcmlog?mode=w" > "$TMP/sim.out" &&
     pysub --url "file://$TMP/sim.lcmlog?speed=0" > "$TMP/sim.py" && cmp -s "$TMP/sim.out" "$TMP/sim.py" || r=1
     check "python subscriber (file://): prints fk, jac, rank and sim records as dhsolve's stdout, byte for byte" test $r = 0
+    # a channel name from the network is printed escaped (ESC, BEL), as dhsolve prints names
+    PYTHONPATH="$PYTYPES" "$PY" -c '
+import lcm, sys
+e = lcm.EventLog(sys.argv[1], "r").read_next_event()
+out = lcm.EventLog(sys.argv[2], "w")
+out.write_event(e.timestamp, "DHSOLVE_FK\x1b[2J\x07forged", e.data)
+out.close()
+' "$TMP/fk.lcmlog" "$TMP/esc.lcmlog"
+    pysub --url "file://$TMP/esc.lcmlog?speed=0" --channel '.*' --seq > "$TMP/esc.py"
+    check "python subscriber --seq: a channel with ESC and BEL is printed as DHSOLVE_FK\\x1b[2J\\x07forged" \
+        eval 'grep -qF "DHSOLVE_FK\x1b[2J\x07forged 0 " "$TMP/esc.py" && ! grep -q "$(printf "\033")" "$TMP/esc.py"'
 elif [ "$CI_RUN" = 1 ]; then
     notok "python subscriber: '$PY' cannot import lcm and $PYTYPES/dhsolve (make pydeps; make)"
 else
@@ -164,6 +175,22 @@ else
     notok "isolation: interfaces '$links', route via '$rdev': no multicast test runs"; finish; exit 0
 fi
 snmp_rcvbuf() { nsx awk '/^Udp:/ { if (!h) { for (i = 1; i <= NF; i++) c[$i] = i; h = 1 } else print $c["RcvbufErrors"] }' /proc/net/snmp; }
+
+# -------------------------------------- F11, F17: URL options and the channel, checked at start
+# (LCM 1.3.1 took ttl=-1 as 255, ttl=99999 as 159, ignored an unknown option, and refused a
+# 64-character channel only at the first publish, after the record was printed)
+r=0 bad=""
+for u in "ttl=-1" "ttl=99999" "recv_buf_size=0" "recv_buffer_size=4096"; do
+    nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "udpm://$GROUP:$PORT?$u" > "$TMP/url.out" 2> "$TMP/url.err"; rc=$?
+    if [ $rc != 2 ] || [ -s "$TMP/url.out" ] || ! grep -q "LCM: bad URL udpm://$GROUP:$PORT?$u: " "$TMP/url.err"; then r=1; bad="$bad $u(exit $rc)"; fi
+done
+nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "udpm://$GROUP:0" > "$TMP/url.out" 2> "$TMP/url.err"; rc=$?
+grep -q "the port '0' is not a number from 1 to 65535" "$TMP/url.err" && [ $rc = 2 ] || { r=1; bad="$bad port0(exit $rc)"; }
+check "F11: udpm ttl=-1, ttl=99999, recv_buf_size=0, an unknown option, port 0: exit 2 and the option named, nothing on stdout${bad:+ (failed:$bad)}" test $r = 0
+LONGCH=C123456789C123456789C123456789C123456789C123456789C123456789ABCD
+nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "$URL" --channel "$LONGCH" > "$TMP/ch.out" 2> "$TMP/ch.err"; rc=$?
+check "F17: a 64-character --channel over udpm: exit 2 at start, no record printed (exit $rc)" \
+    eval '[ $rc = 2 ] && [ ! -s "$TMP/ch.out" ] && grep -q "the channel name has 64 characters; LCM takes 1 to 63" "$TMP/ch.err"'
 
 # -------------------------------------- 100 000 UR5 records: fk --lcm --rate -> C and Python
 rm -f "$TMP/ready.c" "$TMP/ready.py"
