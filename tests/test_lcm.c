@@ -1478,8 +1478,9 @@ static int mode_flood(int argc, char **argv)
     int good = argc > 3 && !strcmp(argv[3], "good");
     char err[256];
     dhl *l = dhl_open("memq://", err, sizeof err);
-    static unsigned char p[66000], state[4096];
+    static unsigned char p[66000], state[4096], junk[66000];
     int slen = good_packet(l, state, "ur5", 0);
+    for (size_t k = 0; k < sizeof junk; k++) junk[k] = (unsigned char)(k * 7);
     unsigned long long seed = 20240617;
     long sent = 0;
     char ch64[65];
@@ -1493,8 +1494,8 @@ static int mode_flood(int argc, char **argv)
         switch (kind) {
         case 0: len = lc03(p, 0, 1000, 0xFFFFFFF0u, 0, 2, ch, "", 0); memset(p + len, 'A', 32); len += 32; break;
         case 1: len = lc02(p, seq, ch, "", 0) - 1; break;                       /* no NUL */
-        case 2: len = lc03(p, seq, 256u << 20, 0, 0, 4104, ch, p + 100, 1400); break;
-        case 3: len = lc03(p, seq - 2, 256u << 20, 1400, 1, 4104, NULL, p + 100, 1400); break;
+        case 2: len = lc03(p, seq, 256u << 20, 0, 0, 4104, ch, junk, 1400); break;
+        case 3: len = lc03(p, seq - 2, 256u << 20, 1400, 1, 4104, NULL, junk, 1400); break;
         case 4: len = (size_t)(test_rand(&seed) * 20); put32(p, 0x4c433033); break;   /* cut */
         case 5: len = lc02(p, seq, ch, state, (size_t)slen); p[1] ^= 0x20; break;    /* magic */
         case 6: len = lc03(p, seq, 1000, 0, 3, 2, NULL, state, 100); break;         /* no >= n */
@@ -1502,7 +1503,7 @@ static int mode_flood(int argc, char **argv)
                 sendto(fd, p, len, 0, (struct sockaddr *)&to, sizeof to);
                 len = lc03(p, seq, 1000, 0xFFFFFFF0u, 1, 2, NULL, state, 32); break;
         case 8: len = lc02(p, seq, ch64, state, (size_t)slen); break;
-        case 9: len = lc02(p, seq, ch, p + 1000, 60000); break;                    /* oversize */
+        case 9: len = lc02(p, seq, ch, junk, 60000); break;                        /* oversize */
         case 10: len = lc02(p, seq, "DHSOLVE_OTHER", state, (size_t)slen); break;
         case 11: len = lc03(p, seq + 7, 5000, 1000, 1, 5, NULL, state, 1000); break;  /* orphan */
         case 12:

@@ -316,9 +316,10 @@ for f in f1 f2; do
 done
 
 # a flood of crafted datagrams of every kind (LCM_FLOOD_COUNT, 100000 by default; 10^6 by
-# hand): serve keeps answering and its memory stays bounded (VmHWM, the peak RSS)
+# hand): serve keeps answering and its memory stays bounded: the peak RSS (VmHWM) grows by
+# less than LCM_RSS_GROWTH_KB over serve's own at start (4.7 MB, more under ASan)
 FLOOD=${LCM_FLOOD_COUNT:-100000}
-RSS_BOUND_KB=${LCM_RSS_BOUND_KB:-16384}
+RSS_GROWTH_KB=${LCM_RSS_GROWTH_KB:-4096}
 if start_serve flood fk --lcm "$URL" --quiet; then
     sp=$(dhsolve_pid "$SERVE")
     hwm0=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
@@ -331,8 +332,8 @@ if start_serve flood fk --lcm "$URL" --quiet; then
     kill -TERM "$sp"; wait "$SERVE"; src=$?
     measure "flood: $(cat "$TMP/flood.out") in $((t1 - t0)) ms; serve VmHWM ${hwm0} kB before, ${hwm} kB after"
     measure "flood: $(tail -1 "$TMP/flood.err")"
-    check "a flood of $FLOOD crafted datagrams (16 kinds): serve alive, peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, then 1000 requests answered (lost $(field lost "$TMP/req.flood"))" \
-        eval '[ $rrc = 0 ] && [ $src = 0 ] && [ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "serve: 1000 answered, 0 failed, [1-9][0-9]* rejected.*dropped.*malformed=" "$TMP/flood.err"'
+    check "a flood of $FLOOD crafted datagrams (16 kinds): serve alive, peak RSS ${hwm0} -> ${hwm} kB (< +${RSS_GROWTH_KB} kB), then 1000 requests answered (lost $(field lost "$TMP/req.flood"))" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ] && [ -n "$hwm" ] && [ $((hwm - hwm0)) -lt "$RSS_GROWTH_KB" ] && grep -q "serve: 1000 answered, 0 failed, [1-9][0-9]* rejected.*dropped.*malformed=" "$TMP/flood.err"'
 else
     notok "serve (flood) did not start: $(tr '\n' ' ' < "$TMP/flood.err")"
 fi
@@ -346,6 +347,7 @@ bg nsxe timeout 120 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" > "$TMP/blk" 2> "$
 SERVE=$!
 if wait_grep 15 answers "$TMP/blk.err"; then
     sp=$(dhsolve_pid "$SERVE")
+    hwm0=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
     fg nsxe timeout 120 "$TL" flood "$URL" DHSOLVE_STATE 200000 good > "$TMP/blkflood.out" 2>&1
     sleep 0.5
     hwm=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
@@ -353,9 +355,9 @@ if wait_grep 15 answers "$TMP/blk.err"; then
     kill -TERM "$sp"; wait "$SERVE"; src=$?
     t1=$(now_ms)
     kill "$holder" 2>/dev/null
-    measure "blocked stdout: $(cat "$TMP/blkflood.out"); serve VmHWM ${hwm} kB; $(tail -1 "$TMP/blk.err")"
-    check "F4: 200000 requests into a blocked stdout: peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, the kernel's drops counted" \
-        eval '[ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "dropped kernel=[1-9]" "$TMP/blk.err"'
+    measure "blocked stdout: $(cat "$TMP/blkflood.out"); serve VmHWM ${hwm0} kB at start, ${hwm} kB after; $(tail -1 "$TMP/blk.err")"
+    check "F4: 200000 requests into a blocked stdout: peak RSS ${hwm0} -> ${hwm} kB (< +${RSS_GROWTH_KB} kB), the kernel's drops counted" \
+        eval '[ -n "$hwm" ] && [ $((hwm - hwm0)) -lt "$RSS_GROWTH_KB" ] && grep -q "dropped kernel=[1-9]" "$TMP/blk.err"'
     check "F7: SIGTERM to serve blocked on stdout: exit 0 in $((t1 - t0)) ms with the count line (exit $src)" \
         eval '[ $src = 0 ] && [ $((t1 - t0)) -lt 3000 ] && grep -q "stopped by SIGTERM; standard output was blocked" "$TMP/blk.err" && ! grep -q "Interrupted" "$TMP/blk.err"'
 else
