@@ -187,6 +187,11 @@ done
 nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "udpm://$GROUP:0" > "$TMP/url.out" 2> "$TMP/url.err"; rc=$?
 grep -q "the port '0' is not a number from 1 to 65535" "$TMP/url.err" && [ $rc = 2 ] || { r=1; bad="$bad port0(exit $rc)"; }
 check "F11: udpm ttl=-1, ttl=99999, recv_buf_size=0, an unknown option, port 0: exit 2 and the option named, nothing on stdout${bad:+ (failed:$bad)}" test $r = 0
+# serve receives over udpm (its own receiver), file:// and memq:// only; its pattern is checked
+nsx timeout 20 "$DHSOLVE" serve "$ROBOT" fk --lcm "mpudpm://$GROUP:$PORT?ttl=0" > /dev/null 2> "$TMP/mp.err"; r1=$?
+nsx timeout 20 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" --listen 'STATE(' > /dev/null 2> "$TMP/re.err"; r2=$?
+check "serve refuses to receive over mpudpm:// (liblcm's receiver) and a bad --listen pattern, exit 2 (got $r1, $r2)" \
+    eval '[ $r1 = 2 ] && [ $r2 = 2 ] && grep -q "cannot receive over mpudpm://" "$TMP/mp.err" && grep -q "the channel pattern .STATE(. is not a regular expression" "$TMP/re.err"'
 LONGCH=C123456789C123456789C123456789C123456789C123456789C123456789ABCD
 nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "$URL" --channel "$LONGCH" > "$TMP/ch.out" 2> "$TMP/ch.err"; rc=$?
 check "F17: a 64-character --channel over udpm: exit 2 at start, no record printed (exit $rc)" \
@@ -377,14 +382,15 @@ if command -v lcm-logger >/dev/null 2>&1; then
     lp=$!
     sleep 0.5
 fi
-fg nsxe timeout 60 "$TL" bigpub "$URL" BIG 100 200000 200 > "$TMP/bigpub.out" 2>&1
+fg nsxe timeout 60 "$TL" bigpub "$URL" BIG 100 200000 50 > "$TMP/bigpub.out" 2>&1
 wait "$bsp"; brc=$?
 measure "fragmented: $(cat "$TMP/bigpub.out"); $(cat "$TMP/bigsub.out")"
 check "100 messages of 200000 bytes (4 LC03 fragments each) from liblcm: all whole through serve's receiver" eval '[ $brc = 0 ]'
 if [ -n "$lp" ]; then
     kill -INT "$lp"; wait "$lp"
     nlog=$("$TL" logcount "$TMP/big.lcmlog" BIG 2>/dev/null)
-    check "lcm-logger bound the same port beside serve's receiver and logged the 100 messages ($nlog)" test "${nlog:-0}" = 100
+    # (lcm-logger keeps LCM's 30-message queue and writes 200 KB an event: under load it may lose a few)
+    check "lcm-logger bound the same port beside serve's receiver and logged the messages ($nlog of 100, at least 90)" test "${nlog:-0}" -ge 90
 fi
 if [ "$PYOK" = 1 ]; then
     rm -f "$TMP/ready.bigpy"
