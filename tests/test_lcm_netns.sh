@@ -115,6 +115,17 @@ if [ "$PYOK" = 1 ]; then
     "$DHSOLVE" sim "$ROBOT" qz 0.2 0 0 0 0 0 --steps 200 --lcm="file://$TMP/sim.lcmlog?mode=w" > "$TMP/sim.out" &&
     pysub --url "file://$TMP/sim.lcmlog?speed=0" > "$TMP/sim.py" && cmp -s "$TMP/sim.out" "$TMP/sim.py" || r=1
     check "python subscriber (file://): prints fk, jac, rank and sim records as dhsolve's stdout, byte for byte" test $r = 0
+    # a channel name from the network is printed escaped (ESC, BEL), as dhsolve prints names
+    PYTHONPATH="$PYTYPES" "$PY" -c '
+import lcm, sys
+e = lcm.EventLog(sys.argv[1], "r").read_next_event()
+out = lcm.EventLog(sys.argv[2], "w")
+out.write_event(e.timestamp, "DHSOLVE_FK\x1b[2J\x07forged", e.data)
+out.close()
+' "$TMP/fk.lcmlog" "$TMP/esc.lcmlog"
+    pysub --url "file://$TMP/esc.lcmlog?speed=0" --channel '.*' --seq > "$TMP/esc.py"
+    check "python subscriber --seq: a channel with ESC and BEL is printed as DHSOLVE_FK\\x1b[2J\\x07forged" \
+        eval 'grep -qF "DHSOLVE_FK\x1b[2J\x07forged 0 " "$TMP/esc.py" && ! grep -q "$(printf "\033")" "$TMP/esc.py"'
 elif [ "$CI_RUN" = 1 ]; then
     notok "python subscriber: '$PY' cannot import lcm and $PYTYPES/dhsolve (make pydeps; make)"
 else
@@ -164,6 +175,27 @@ else
     notok "isolation: interfaces '$links', route via '$rdev': no multicast test runs"; finish; exit 0
 fi
 snmp_rcvbuf() { nsx awk '/^Udp:/ { if (!h) { for (i = 1; i <= NF; i++) c[$i] = i; h = 1 } else print $c["RcvbufErrors"] }' /proc/net/snmp; }
+
+# -------------------------------------- F11, F17: URL options and the channel, checked at start
+# (LCM 1.3.1 took ttl=-1 as 255, ttl=99999 as 159, ignored an unknown option, and refused a
+# 64-character channel only at the first publish, after the record was printed)
+r=0 bad=""
+for u in "ttl=-1" "ttl=99999" "recv_buf_size=0" "recv_buffer_size=4096"; do
+    nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "udpm://$GROUP:$PORT?$u" > "$TMP/url.out" 2> "$TMP/url.err"; rc=$?
+    if [ $rc != 2 ] || [ -s "$TMP/url.out" ] || ! grep -q "LCM: bad URL udpm://$GROUP:$PORT?$u: " "$TMP/url.err"; then r=1; bad="$bad $u(exit $rc)"; fi
+done
+nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "udpm://$GROUP:0" > "$TMP/url.out" 2> "$TMP/url.err"; rc=$?
+grep -q "the port '0' is not a number from 1 to 65535" "$TMP/url.err" && [ $rc = 2 ] || { r=1; bad="$bad port0(exit $rc)"; }
+check "F11: udpm ttl=-1, ttl=99999, recv_buf_size=0, an unknown option, port 0: exit 2 and the option named, nothing on stdout${bad:+ (failed:$bad)}" test $r = 0
+# serve receives over udpm (its own receiver), file:// and memq:// only; its pattern is checked
+nsx timeout 20 "$DHSOLVE" serve "$ROBOT" fk --lcm "mpudpm://$GROUP:$PORT?ttl=0" > /dev/null 2> "$TMP/mp.err"; r1=$?
+nsx timeout 20 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" --listen 'STATE(' > /dev/null 2> "$TMP/re.err"; r2=$?
+check "serve refuses to receive over mpudpm:// (liblcm's receiver) and a bad --listen pattern, exit 2 (got $r1, $r2)" \
+    eval '[ $r1 = 2 ] && [ $r2 = 2 ] && grep -q "cannot receive over mpudpm://" "$TMP/mp.err" && grep -q "the channel pattern .STATE(. is not a regular expression" "$TMP/re.err"'
+LONGCH=C123456789C123456789C123456789C123456789C123456789C123456789ABCD
+nsx "$DHSOLVE" fk "$ROBOT" qz --lcm "$URL" --channel "$LONGCH" > "$TMP/ch.out" 2> "$TMP/ch.err"; rc=$?
+check "F17: a 64-character --channel over udpm: exit 2 at start, no record printed (exit $rc)" \
+    eval '[ $rc = 2 ] && [ ! -s "$TMP/ch.out" ] && grep -q "the channel name has 64 characters; LCM takes 1 to 63" "$TMP/ch.err"'
 
 # -------------------------------------- 100 000 UR5 records: fk --lcm --rate -> C and Python
 rm -f "$TMP/ready.c" "$TMP/ready.py"
@@ -289,9 +321,10 @@ for f in f1 f2; do
 done
 
 # a flood of crafted datagrams of every kind (LCM_FLOOD_COUNT, 100000 by default; 10^6 by
-# hand): serve keeps answering and its memory stays bounded (VmHWM, the peak RSS)
+# hand): serve keeps answering and its memory stays bounded: the peak RSS (VmHWM) grows by
+# less than LCM_RSS_GROWTH_KB over serve's own at start (4.7 MB, more under ASan)
 FLOOD=${LCM_FLOOD_COUNT:-100000}
-RSS_BOUND_KB=${LCM_RSS_BOUND_KB:-16384}
+RSS_GROWTH_KB=${LCM_RSS_GROWTH_KB:-4096}
 if start_serve flood fk --lcm "$URL" --quiet; then
     sp=$(dhsolve_pid "$SERVE")
     hwm0=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
@@ -304,8 +337,8 @@ if start_serve flood fk --lcm "$URL" --quiet; then
     kill -TERM "$sp"; wait "$SERVE"; src=$?
     measure "flood: $(cat "$TMP/flood.out") in $((t1 - t0)) ms; serve VmHWM ${hwm0} kB before, ${hwm} kB after"
     measure "flood: $(tail -1 "$TMP/flood.err")"
-    check "a flood of $FLOOD crafted datagrams (16 kinds): serve alive, peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, then 1000 requests answered (lost $(field lost "$TMP/req.flood"))" \
-        eval '[ $rrc = 0 ] && [ $src = 0 ] && [ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "serve: 1000 answered, 0 failed, [1-9][0-9]* rejected.*dropped.*malformed=" "$TMP/flood.err"'
+    check "a flood of $FLOOD crafted datagrams (16 kinds): serve alive, peak RSS ${hwm0} -> ${hwm} kB (< +${RSS_GROWTH_KB} kB), then 1000 requests answered (lost $(field lost "$TMP/req.flood"))" \
+        eval '[ $rrc = 0 ] && [ $src = 0 ] && [ -n "$hwm" ] && [ $((hwm - hwm0)) -lt "$RSS_GROWTH_KB" ] && grep -q "serve: 1000 answered, 0 failed, [1-9][0-9]* rejected.*dropped.*malformed=" "$TMP/flood.err"'
 else
     notok "serve (flood) did not start: $(tr '\n' ' ' < "$TMP/flood.err")"
 fi
@@ -319,6 +352,7 @@ bg nsxe timeout 120 "$DHSOLVE" serve "$ROBOT" fk --lcm "$URL" > "$TMP/blk" 2> "$
 SERVE=$!
 if wait_grep 15 answers "$TMP/blk.err"; then
     sp=$(dhsolve_pid "$SERVE")
+    hwm0=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
     fg nsxe timeout 120 "$TL" flood "$URL" DHSOLVE_STATE 200000 good > "$TMP/blkflood.out" 2>&1
     sleep 0.5
     hwm=$(awk '/^VmHWM/ {print $2}' /proc/$sp/status)
@@ -326,9 +360,9 @@ if wait_grep 15 answers "$TMP/blk.err"; then
     kill -TERM "$sp"; wait "$SERVE"; src=$?
     t1=$(now_ms)
     kill "$holder" 2>/dev/null
-    measure "blocked stdout: $(cat "$TMP/blkflood.out"); serve VmHWM ${hwm} kB; $(tail -1 "$TMP/blk.err")"
-    check "F4: 200000 requests into a blocked stdout: peak RSS ${hwm} kB < ${RSS_BOUND_KB} kB, the kernel's drops counted" \
-        eval '[ "$hwm" -lt "$RSS_BOUND_KB" ] && grep -q "dropped kernel=[1-9]" "$TMP/blk.err"'
+    measure "blocked stdout: $(cat "$TMP/blkflood.out"); serve VmHWM ${hwm0} kB at start, ${hwm} kB after; $(tail -1 "$TMP/blk.err")"
+    check "F4: 200000 requests into a blocked stdout: peak RSS ${hwm0} -> ${hwm} kB (< +${RSS_GROWTH_KB} kB), the kernel's drops counted" \
+        eval '[ -n "$hwm" ] && [ $((hwm - hwm0)) -lt "$RSS_GROWTH_KB" ] && grep -q "dropped kernel=[1-9]" "$TMP/blk.err"'
     check "F7: SIGTERM to serve blocked on stdout: exit 0 in $((t1 - t0)) ms with the count line (exit $src)" \
         eval '[ $src = 0 ] && [ $((t1 - t0)) -lt 3000 ] && grep -q "stopped by SIGTERM; standard output was blocked" "$TMP/blk.err" && ! grep -q "Interrupted" "$TMP/blk.err"'
 else
@@ -348,14 +382,15 @@ if command -v lcm-logger >/dev/null 2>&1; then
     lp=$!
     sleep 0.5
 fi
-fg nsxe timeout 60 "$TL" bigpub "$URL" BIG 100 200000 200 > "$TMP/bigpub.out" 2>&1
+fg nsxe timeout 60 "$TL" bigpub "$URL" BIG 100 200000 50 > "$TMP/bigpub.out" 2>&1
 wait "$bsp"; brc=$?
 measure "fragmented: $(cat "$TMP/bigpub.out"); $(cat "$TMP/bigsub.out")"
 check "100 messages of 200000 bytes (4 LC03 fragments each) from liblcm: all whole through serve's receiver" eval '[ $brc = 0 ]'
 if [ -n "$lp" ]; then
     kill -INT "$lp"; wait "$lp"
     nlog=$("$TL" logcount "$TMP/big.lcmlog" BIG 2>/dev/null)
-    check "lcm-logger bound the same port beside serve's receiver and logged the 100 messages ($nlog)" test "${nlog:-0}" = 100
+    # (lcm-logger keeps LCM's 30-message queue and writes 200 KB an event: under load it may lose a few)
+    check "lcm-logger bound the same port beside serve's receiver and logged the messages ($nlog of 100, at least 90)" test "${nlog:-0}" -ge 90
 fi
 if [ "$PYOK" = 1 ]; then
     rm -f "$TMP/ready.bigpy"
