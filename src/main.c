@@ -290,7 +290,7 @@ static void help(void)
 
 static int looks_numeric(const char *s)
 {
-    return s[0] == '-' && (s[1] == '.' || (s[1] >= '0' && s[1] <= '9'));
+    return s[0] == '-' && dh_looks_like_value(s);
 }
 
 /* a positive number (real, or whole when integer) for option name */

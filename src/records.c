@@ -75,12 +75,146 @@ int dh_read_line(dh_reader *r, const char **line, size_t *len)
 
 static int is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
 
+/* ---- constant expressions: the robot file's grammar with pi as its only name ----
+ *   expr = term { ("+" | "-") term }    term = unary { ("*" | "/") unary }
+ *   unary = { "+" | "-" } atom          atom = number | "pi" | "(" expr ")"
+ * a token holds no space (spaces and commas end a value).  errors say what and where. */
+
+#define MAX_NEST 64          /* parentheses in one value, as in a robot file */
+
+typedef struct {
+    const char *p, *e;
+    int depth, pi;           /* pi: the value names pi */
+    const char *why, *at;    /* the error and where it is */
+} cexpr;
+
+static int is_name_char(char c)
+{
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || (c >= '0' && c <= '9');
+}
+
+static int cx_fail(cexpr *x, const char *at, const char *why)
+{
+    x->why = why;
+    x->at = at;
+    return -1;
+}
+
+static int cx_sum(cexpr *x, double *v);
+
+static int cx_atom(cexpr *x, double *v)
+{
+    const char *at = x->p;
+    if (at == x->e) return cx_fail(x, at, "expected a number, pi or '('");
+    if (*at == '(') {
+        /* the grammar recurses on '(': bound it, or a token of '(' overflows the stack */
+        if (x->depth == MAX_NEST) return cx_fail(x, at, "parentheses nested too deeply (max 64)");
+        x->p++;
+        x->depth++;
+        int r = cx_sum(x, v);
+        x->depth--;
+        if (r) return -1;
+        if (x->p == x->e || *x->p != ')') return cx_fail(x, x->p, "expected ')'");
+        x->p++;
+        return 0;
+    }
+    if ((*at >= '0' && *at <= '9') || *at == '.') {
+        int range = 0;
+        size_t used = dhio_parse(at, x->e, v, &range);
+        if (!used) return cx_fail(x, at, "bad number");
+        if (range) return cx_fail(x, at, "number out of range");
+        x->p += used;
+        if (x->p < x->e && (is_name_char(*x->p) || *x->p == '.'))
+            return *x->p == '.' || (*x->p >= '0' && *x->p <= '9') ? cx_fail(x, at, "bad number")
+                   : cx_fail(x, x->p, "a product needs '*' (2*pi)");
+        return 0;
+    }
+    const char *q = at;
+    while (q < x->e && is_name_char(*q)) q++;
+    if (q == at) return cx_fail(x, at, *at == ')' ? "unbalanced ')'" : "expected a number, pi or '('");
+    if (q - at != 2 || at[0] != 'p' || at[1] != 'i') return cx_fail(x, at, "pi is the only name in a value");
+    x->p = q;
+    x->pi = 1;
+    *v = M_PI;
+    return 0;
+}
+
+/* the signs as a loop: a long run of them must not recurse */
+static int cx_unary(cexpr *x, double *v)
+{
+    int neg = 0;
+    while (x->p < x->e && (*x->p == '-' || *x->p == '+')) neg ^= *x->p++ == '-';
+    if (cx_atom(x, v)) return -1;
+    if (neg) *v = -*v;
+    return 0;
+}
+
+static int cx_term(cexpr *x, double *v)
+{
+    if (cx_unary(x, v)) return -1;
+    while (x->p < x->e && (*x->p == '*' || *x->p == '/')) {
+        const char *at = x->p;
+        char op = *x->p++;
+        double r;
+        if (cx_unary(x, &r)) return -1;
+        if (op == '/' && r == 0) return cx_fail(x, at, "division by zero");
+        *v = op == '*' ? *v * r : *v / r;
+    }
+    return 0;
+}
+
+static int cx_sum(cexpr *x, double *v)
+{
+    if (cx_term(x, v)) return -1;
+    while (x->p < x->e && (*x->p == '+' || *x->p == '-')) {
+        double sgn = *x->p++ == '-' ? -1 : 1, r;
+        if (cx_term(x, &r)) return -1;
+        *v += sgn * r;
+    }
+    return 0;
+}
+
+/* the whole of [s, e) as one constant expression; 0, or -1 with x->why and x->at */
+static int cx_parse(cexpr *x, const char *s, const char *e, double *v)
+{
+    memset(x, 0, sizeof *x);
+    x->p = s;
+    x->e = e;
+    if (cx_sum(x, v)) return -1;
+    if (x->p < x->e) return cx_fail(x, x->p, *x->p == ')' ? "unbalanced ')'" : "unexpected character");
+    if (!isfinite(*v)) return cx_fail(x, s, "value is not finite");
+    return 0;
+}
+
+/* a token meant as an expression: an operator of a product or a group, or the name pi
+ * (then a failure says "bad value"; a token like '1x' or 'nan' stays "not a number") */
+static int looks_like_expr(const char *t, const char *e)
+{
+    for (const char *c = t; c < e; c++) {
+        if (*c == '*' || *c == '/' || *c == '(' || *c == ')') return 1;
+        if (c[0] == 'p' && c + 1 < e && c[1] == 'i' && (c == t || !is_name_char(c[-1]) || (c[-1] >= '0' && c[-1] <= '9')) &&
+            (c + 2 == e || !is_name_char(c[2]))) return 1;
+    }
+    return 0;
+}
+
+int dh_looks_like_value(const char *s)
+{
+    /* "--name" is always an option; then signs, and what an atom starts with */
+    if (s[0] == '-' && s[1] == '-') return 0;
+    while (*s == '-' || *s == '+') s++;
+    return (*s >= '0' && *s <= '9') || *s == '.' || *s == '(' ||
+           (s[0] == 'p' && s[1] == 'i' && !is_name_char(s[2]));
+}
+
+
 int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, int max,
                     const unsigned char *deg_mask, int *blank, char *msg, size_t msgsize)
 {
     const char *p = s, *e = s + len;
     int n = 0;
     *blank = 0;
+    msg[0] = 0;
     while (p < e && is_sep(*p)) p++;
     if (p == e || *p == '#') { *blank = 1; return 0; }
     while (p < e) {
@@ -126,7 +260,21 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
             ci = dh_config_find(m, name);
         }
         if (ci < 0) {
-            snprintf(msg, msgsize, "not a number or a configuration of %s: '%.*s%s'", m->name, shown, t, dots);
+            /* not a number nor a name: a constant expression, in the record's unit */
+            cexpr x;
+            if (cx_parse(&x, t, p, &v) == 0) {
+                int deg = deg_mask && deg_mask[n];
+                if (x.pi && deg && !msg[0])
+                    snprintf(msg, msgsize, "warning: --deg reads '%.*s%s' as %.6g degrees; for %.*s%s rad write %.6g",
+                             shown, t, dots, v, shown, t, dots, v * (180 / M_PI));
+                if (n < max) out[n] = deg ? v * (M_PI / 180) : v;
+                n++;
+                continue;
+            }
+            if (looks_like_expr(t, p))
+                snprintf(msg, msgsize, "bad value '%.*s%s': %s at column %d", shown, t, dots, x.why, (int)(x.at - s) + 1);
+            else
+                snprintf(msg, msgsize, "not a number or a configuration of %s: '%.*s%s'", m->name, shown, t, dots);
             return -1;
         }
         for (int i = 0; i < m->nq; i++, n++)

@@ -26,12 +26,21 @@ void dh_reader_free(dh_reader *r);
  * a line longer than DH_LINE_MAX is skipped whole and reported as DH_READ_TOOLONG. */
 int dh_read_line(dh_reader *r, const char **line, size_t *len);
 
-/* parse a record: numbers separated by whitespace or commas, or names of configurations
- * of m (each stands for nq values).  deg_mask[i] != 0 converts a number at position i
- * from degrees.  returns the count of values (may differ from want), or -1 with msg
- * filled for a bad token.  a blank or comment line returns 0 with *blank = 1. */
+/* parse a record: values separated by whitespace or commas, each a number, a constant
+ * expression (pi, + - * /, parentheses: pi/2, -pi/4, 2*pi/3; plain numbers take a fast
+ * path first), or the name of a configuration of m (it stands for nq values).
+ * deg_mask[i] != 0 converts the value at position i from degrees: an expression is in the
+ * record's unit, so pi/2 there is 1.5708 degrees.  returns the count of values (may differ
+ * from want), or -1 with msg filled for a bad token (naming it).  a blank or comment line
+ * returns 0 with *blank = 1.  on success msg is empty, or holds a warning (an expression
+ * with pi at a degree position) that the caller prints once per stream. */
 int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, int max,
                     const unsigned char *deg_mask, int *blank, char *msg, size_t msgsize);
+
+/* 1 when a command-line argument reads as a record value (a number or an expression:
+ * -1.5, -pi/2, -(1+2)), so the option parser must not take it for an option; "--..." is
+ * always an option */
+int dh_looks_like_value(const char *s);
 
 /* the command-line values joined by spaces into one record line, sized to fit (a cut
  * number would read as another); *len its length.  allocates; NULL when out of memory */
