@@ -169,4 +169,34 @@ check(r.returncode == 2 and "write error" in r.stderr, "write to a full disk: ex
 r = subprocess.run(f"yes 0.1 0.2 0.3 0.4 0.5 0.6 | head -200000 | {BIN} fk robots/ur5.dh | head -1",
                    shell=True, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 check(len(r.stdout.splitlines()) == 1 and r.stderr == "", "a reader that leaves early ends dhsolve quietly")
+
+# records take constant expressions (pi, + - * /, parentheses); a negative one is a value,
+# never an option; a bad one is named with its line and column
+def test_record_expressions():
+    r = run(["fk", "robots/ur5.dh", "0", "-pi/2", "0", "0", "0", "0"])
+    check(r.returncode == 0 and r.stderr == "" and
+          r.stdout == run(["fk", "robots/ur5.dh", "0", repr(-math.pi / 2), "0", "0", "0", "0"]).stdout,
+          "fk ur5 0 -pi/2 0 0 0 0: the same as the number", r.stderr)
+    exprs = "pi/2 -pi/4\n2*pi/3,(1+1)*0.25\n-(pi)  --1\n"
+    nums = "%r %r\n%r 0.5\n%r 1\n" % (math.pi / 2, -math.pi / 4, 2 * math.pi / 3, -math.pi)
+    a, b = run(["fk", "robots/planar2.dh"], exprs), run(["fk", "robots/planar2.dh"], nums)
+    check(a.returncode == 0 and a.stdout == b.stdout and len(a.stdout.splitlines()) == 3,
+          "stdin records: pi/2 -pi/4 2*pi/3 (1+1)*0.25 -(pi) read as their numbers", a.stderr)
+    r = run(["fk", "robots/planar2.dh"], "0 0\n0 0\npi/ 0\n")
+    check(r.returncode == 1 and len(r.stdout.splitlines()) == 2 and
+          r.stderr == "<stdin>:3: bad value 'pi/': expected a number, pi or '(' at column 4\n",
+          "a bad expression names its line, token and column", r.stderr)
+    r = run(["fk", "robots/planar2.dh", "-pi/", "0"])
+    check(r.returncode == 1 and
+          r.stderr == "command line: bad value '-pi/': expected a number, pi or '(' at column 5\n",
+          "-pi/ on the command line is a bad value, not an unknown option", r.stderr)
+    r = run(["fk", "robots/planar2.dh", "2pi", "0"])
+    check(r.returncode == 1 and "bad value '2pi': a product needs '*' (2*pi)" in r.stderr,
+          "2pi: the product needs '*'", r.stderr)
+    # with --deg an expression is in degrees, as a number is
+    a, b = run(["fk", "robots/planar2.dh", "--deg", "45*2", "-(30+15)"]), run(["fk", "robots/planar2.dh", "--deg", "90", "-45"])
+    check(a.returncode == 0 and a.stdout == b.stdout, "--deg: 45*2 -(30+15) is 90 -45 degrees", a.stderr)
+
+
+test_record_expressions()
 print(f"1..{n}")
