@@ -136,7 +136,12 @@ static int csv_header(dh_out *o, const dh_item *items, int n)
             case DH_ITEM_MATRIX: snprintf(b, sizeof b, "%s%d_%d", it->key, k / it->cols + 1, k % it->cols + 1); break;
             case DH_ITEM_VECTOR: snprintf(b, sizeof b, "%s%d", it->key, k + 1); break;
             case DH_ITEM_MATRICES: snprintf(b, sizeof b, "%s%d_%d%d", it->key, k / 16 + 1, k % 16 / 4 + 1, k % 4 + 1); break;
-            case DH_ITEM_CUBE: { int r = it->rows; snprintf(b, sizeof b, "%s%d_%d_%d", it->key, k / (r * r), k / r % r, k % r); break; }
+            case DH_ITEM_CUBE: {
+                /* c_i_j_k, 1-based as D, J, q and tau are (the json array stays 0-based) */
+                int r = it->rows;
+                snprintf(b, sizeof b, "%s_%d_%d_%d", it->s ? it->s : it->key, k / (r * r) + 1, k / r % r + 1, k % r + 1);
+                break;
+            }
             default: snprintf(b, sizeof b, "%s", it->key);
             }
             /* 4 x 4 and small matrices read better as T11 than T1_1 */
@@ -197,24 +202,33 @@ static int pretty_num(double x, double scale, char *b)
     return snprintf(b, 40, "%.6g", x);
 }
 
-/* pretty: a label line, then matrices with right-aligned columns */
-static int pretty_rows(dh_out *o, const double *v, int rows, int cols, const char *indent)
+/* pretty: a label line, then matrices with right-aligned columns; entry (r, c) is
+ * v[r * rs + c * cs] */
+static int pretty_strided(dh_out *o, const double *v, int rows, int cols, size_t rs, size_t cs,
+                          const char *indent)
 {
     int w = 1;
     char b[40];
     double scale = 0;
-    for (int k = 0; k < rows * cols; k++) if (isfinite(v[k])) scale = fmax(scale, fabs(v[k]));
-    for (int k = 0; k < rows * cols; k++) { int n = pretty_num(v[k], scale, b); if (n > w) w = n; }
+    for (int r = 0; r < rows; r++)
+        for (int c = 0; c < cols; c++) if (isfinite(v[r * rs + c * cs])) scale = fmax(scale, fabs(v[r * rs + c * cs]));
+    for (int r = 0; r < rows; r++)
+        for (int c = 0; c < cols; c++) { int n = pretty_num(v[r * rs + c * cs], scale, b); if (n > w) w = n; }
     for (int r = 0; r < rows; r++) {
         if (puts_(o, indent)) return -1;
         for (int c = 0; c < cols; c++) {
-            int n = pretty_num(v[r * cols + c], scale, b);
+            int n = pretty_num(v[r * rs + c * cs], scale, b);
             for (int s = n; s < w + (c ? 2 : 0); s++) if (puts_(o, " ")) return -1;
             if (put(o, b, (size_t)n)) return -1;
         }
         if (puts_(o, "\n")) return -1;
     }
     return 0;
+}
+
+static int pretty_rows(dh_out *o, const double *v, int rows, int cols, const char *indent)
+{
+    return pretty_strided(o, v, rows, cols, (size_t)cols, 1, indent);
 }
 
 static int pretty_item(dh_out *o, const dh_item *it)
@@ -238,10 +252,11 @@ static int pretty_item(dh_out *o, const dh_item *it)
         }
         return 0;
     case DH_ITEM_CUBE:
-        for (int i = 0; i < it->rows; i++) {
-            snprintf(b, sizeof b, "%s[%d] =\n", it->key, i);
-            int n = it->rows;
-            if (puts_(o, b) || pretty_rows(o, it->v + (size_t)i * n * n, n, n, "  ")) return -1;
+        /* as the textbook reads them: per equation k the symmetric matrix [c_ijk]_ij */
+        for (int k = 0; k < it->rows; k++) {
+            snprintf(b, sizeof b, "%s_ij%d =\n", it->s ? it->s : it->key, k + 1);
+            size_t n = (size_t)it->rows;
+            if (puts_(o, b) || pretty_strided(o, it->v + k, it->rows, it->rows, n * n, n, "  ")) return -1;
         }
         return 0;
     case DH_ITEM_STRING:

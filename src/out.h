@@ -15,7 +15,9 @@ enum dh_item_kind {
     DH_ITEM_VECTOR,     /* cols doubles */
     DH_ITEM_LIST,       /* rows vectors of cols doubles (json: list of lists; plain/csv: skipped) */
     DH_ITEM_MATRICES,   /* rows matrices of 4 x 4 (json: list; plain/csv: flattened) */
-    DH_ITEM_CUBE,       /* rows x rows x rows (json: nested; plain/csv: flattened) */
+    DH_ITEM_CUBE,       /* c[i][j][k], rows^3 (json: nested; plain/csv: flattened, csv names
+                         * s_i_j_k 1-based; pretty: per k the matrix [c_ijk]_ij named s_ijk;
+                         * s the symbol's name, NULL: key) */
     DH_ITEM_NUMBER,
     DH_ITEM_INT,
     DH_ITEM_BOOL,

@@ -83,7 +83,8 @@ static int eval_dyn(ctx *c, const double *rec, dh_item *it)
     it[k++] = (dh_item){ .key = "g", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->g };
     if (c->o->christoffel) {
         dh_christoffel(m, q, d->w, d->cube);
-        it[k++] = (dh_item){ .key = "christoffel", .kind = DH_ITEM_CUBE, .rows = n, .v = d->cube };
+        /* c_ijk as Spong writes it: i, j the velocities, k the equation (csv and pretty: c) */
+        it[k++] = (dh_item){ .key = "christoffel", .kind = DH_ITEM_CUBE, .rows = n, .v = d->cube, .s = "c" };
     }
     return k;
 }

@@ -199,4 +199,30 @@ def test_record_expressions():
 
 
 test_record_expressions()
+
+
+# Christoffel symbols as the textbook names them: csv c_i_j_k 1-based (the json array
+# christoffel[i][j][k] 0-based), pretty one symmetric matrix [c_ijk]_ij per equation k
+def test_christoffel_names():
+    args = ["dyn", "robots/planar2-remote.dh", "--christoffel", "0.3", "1.1", "0.5", "-0.2"]
+    c = json.loads(run(args + ["-f", "json"]).stdout)["christoffel"]
+    head, row = run(args + ["-f", "csv"]).stdout.splitlines()
+    csv = dict(zip(head.split(","), map(float, row.split(","))))
+    names = [k for k in head.split(",") if k.startswith("c_")]
+    check(names == ["c_%d_%d_%d" % (i, j, k) for i in (1, 2) for j in (1, 2) for k in (1, 2)] and
+          all(csv["c_%d_%d_%d" % (i + 1, j + 1, k + 1)] == c[i][j][k]
+              for i in range(2) for j in range(2) for k in range(2)),
+          "csv: c_1_1_1 ... c_2_2_2 (k fastest) are json christoffel[i][j][k], 1-based", head)
+    # the remotely driven arm: only c_112 = -c_221 (Spong) are non-zero
+    check(csv.get("c_1_1_2", 0) > 0.1 and csv.get("c_2_2_1") == -csv["c_1_1_2"] and
+          sum(v != 0 for k, v in csv.items() if k.startswith("c_")) == 2,
+          "planar2-remote: c_1_1_2 = -c_2_2_1, the rest 0", row)
+    pretty = run(args + ["-f", "pretty"]).stdout.split("c_ij")[1:]
+    mats = [[[float(x) for x in line.split()] for line in b.splitlines()[1:3]] for b in pretty]
+    check(len(pretty) == 2 and pretty[0].startswith("1 =\n") and pretty[1].startswith("2 =\n") and
+          all(abs(mats[k][i][j] - c[i][j][k]) <= 1e-6 for i in range(2) for j in range(2) for k in range(2)),
+          "pretty: c_ij1, c_ij2: rows i, columns j of equation k", pretty)
+
+
+test_christoffel_names()
 print(f"1..{n}")
