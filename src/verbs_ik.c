@@ -53,6 +53,17 @@ static int setup_ik(ctx *c)
         return 1;
     }
     dh_task_name(w->io.task, c->task_name);
+    /* rows of the target that the task leaves out are not matched, and ok does not cover
+     * them: say so once a stream, unless --task chose the rows */
+    int given = o->pose == POSE_POSITION ? DH_TX | DH_TY | DH_TZ : DH_TASK_ALL;
+    if ((given & ~w->io.task) && !o->task && c->warn) {
+        char rows[24], msg[256];
+        dh_task_name(given & ~w->io.task, rows);
+        snprintf(msg, sizeof msg, "ik: warning: %s solves only the task rows %s; the target's %s %s not "
+                 "matched (--task chooses the rows and silences this)", m->name, c->task_name, rows,
+                 strchr(rows, ' ') ? "are" : "is");
+        c->warn(c, msg);
+    }
     if (o->iterations > 0) w->io.max_iter = o->iterations;
     if (o->restarts >= 0) w->io.restarts = o->restarts;
     if (o->residual > 0) w->io.tol = o->residual;
@@ -147,6 +158,8 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
     it[n++] = (dh_item){ .key = "ok", .kind = DH_ITEM_BOOL, .i = r.ok };
     it[n++] = (dh_item){ .key = "residual", .kind = DH_ITEM_NUMBER, .x = r.residual };
     it[n++] = (dh_item){ .key = "iterations", .kind = DH_ITEM_INT, .i = r.iterations };
+    /* the rows ok and residual speak of (json and pretty; plain and csv carry numbers only) */
+    it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
     return n;
 }
 

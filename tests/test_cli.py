@@ -225,4 +225,31 @@ def test_christoffel_names():
 
 
 test_christoffel_names()
+
+
+# ik says which task rows it solved (json and pretty "task"), and warns once a stream when
+# the target holds rows it leaves out, unless --task chose them
+def test_ik_task_rows():
+    poses = run(["fk", "robots/planar2.dh"], "0.3 0.5\n-0.2 1\n0.1 0.1\n").stdout
+    r = run(["ik", "robots/planar2.dh", "-f", "json"], poses)
+    out = [json.loads(x) for x in r.stdout.splitlines()]
+    warn = ("dhsolve: ik: warning: planar2 solves only the task rows x y; the target's z rx ry rz "
+            "are not matched (--task chooses the rows and silences this)\n")
+    check(r.returncode == 0 and len(out) == 3 and all(o.get("task") == "x y" and o["ok"] for o in out)
+          and r.stderr == warn, "ik planar2: task \"x y\" in every answer, one warning a stream", r.stderr)
+    r = run(["ik", "robots/planar2.dh", "--task", "x,y", "-f", "json"], poses)
+    check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout.splitlines()[0]).get("task") == "x y",
+          "ik planar2 --task x,y: the rows chosen, no warning", r.stderr)
+    r = run(["ik", "robots/planar2.dh", "--pose", "position", "-f", "pretty"], "1.7 0.3 0\n")
+    check(r.returncode == 0 and "task = x y\n" in r.stdout and
+          r.stderr.endswith("the target's z is not matched (--task chooses the rows and silences this)\n"),
+          "ik planar2 --pose position: pretty task, z is not matched", r.stderr)
+    r = run(["ik", "robots/ur5.dh", "-f", "json"], run(["fk", "robots/ur5.dh", "qz"]).stdout)
+    check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout).get("task") == "x y z rx ry rz",
+          "ik ur5: all six task rows, no warning", r.stderr)
+    r = run(["ik", "robots/ur5.dh", "-f", "plain"], run(["fk", "robots/ur5.dh", "qz"]).stdout)
+    check(len(r.stdout.split()) == 6 + 3, "ik plain: q ok residual iterations only (task is no number)", r.stdout)
+
+
+test_ik_task_rows()
 print(f"1..{n}")
