@@ -53,12 +53,11 @@ static int setup_ik(ctx *c)
         return 1;
     }
     dh_task_name(w->io.task, c->task_name);
-    /* rows of the target that the task leaves out are not matched, and ok does not cover
-     * them: say so once a stream, unless --task chose the rows */
-    int given = o->pose == POSE_POSITION ? DH_TX | DH_TY | DH_TZ : DH_TASK_ALL;
-    if ((given & ~w->io.task) && !o->task && c->warn) {
+    /* a pose target whose rows the task leaves out is not matched there, and ok does not
+     * cover them: say so once a stream, unless the rows were chosen (--task, --pose position) */
+    if (w->io.task != DH_TASK_ALL && !o->task && o->pose != POSE_POSITION && c->warn) {
         char rows[24], msg[256];
-        dh_task_name(given & ~w->io.task, rows);
+        dh_task_name(DH_TASK_ALL & ~w->io.task, rows);
         snprintf(msg, sizeof msg, "ik: warning: %s solves only the task rows %s; the target's %s %s not "
                  "matched (--task chooses the rows and silences this)", m->name, c->task_name, rows,
                  strchr(rows, ' ') ? "are" : "is");

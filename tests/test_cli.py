@@ -241,9 +241,13 @@ def test_ik_task_rows():
     check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout.splitlines()[0]).get("task") == "x y",
           "ik planar2 --task x,y: the rows chosen, no warning", r.stderr)
     r = run(["ik", "robots/planar2.dh", "--pose", "position", "-f", "pretty"], "1.7 0.3 0\n")
-    check(r.returncode == 0 and "task = x y\n" in r.stdout and
-          r.stderr.endswith("the target's z is not matched (--task chooses the rows and silences this)\n"),
-          "ik planar2 --pose position: pretty task, z is not matched", r.stderr)
+    check(r.returncode == 0 and "task = x y\n" in r.stdout and r.stderr == "",
+          "ik planar2 --pose position: pretty task, no warning (the position was asked for)", r.stderr)
+    r = run(["ik", "robots/ppp.dh", "-f", "json"], run(["fk", "robots/ppp.dh", "0.1", "0.2", "0.3"]).stdout)
+    check(r.returncode == 0 and json.loads(r.stdout).get("task") == "x y z" and
+          r.stderr == "dhsolve: ik: warning: ppp solves only the task rows x y z; the target's rx ry rz are "
+          "not matched (--task chooses the rows and silences this)\n",
+          "ik ppp (three joints): task x y z, orientation not matched, said", r.stderr)
     r = run(["ik", "robots/ur5.dh", "-f", "json"], run(["fk", "robots/ur5.dh", "qz"]).stdout)
     check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout).get("task") == "x y z rx ry rz",
           "ik ur5: all six task rows, no warning", r.stderr)
