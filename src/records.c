@@ -263,7 +263,7 @@ int dh_parse_record(const dh_model *m, const char *s, size_t len, double *out, i
             /* not a number nor a name: a constant expression, in the record's unit */
             cexpr x;
             if (cx_parse(&x, t, p, &v) == 0) {
-                int deg = deg_mask && deg_mask[n];
+                int deg = n < max && deg_mask && deg_mask[n];   /* the mask holds max */
                 if (x.pi && deg && !msg[0])
                     snprintf(msg, msgsize, "warning: --deg reads '%.*s%s' as %.6g degrees; for %.*s%s rad write %.6g",
                              shown, t, dots, v, shown, t, dots, v * (180 / M_PI));

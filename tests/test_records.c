@@ -115,6 +115,15 @@ static void test_deg_mask(void **st)
     assert_string_equal(msg, "");
     assert_int_equal(parse("1 2 3", deg, out, &blank, msg), 3);
     assert_string_equal(msg, "");
+    /* values beyond max are counted, never stored, and the mask (max long) is not read
+     * there (found by fuzz_record under ASan: an expression past the end of the mask) */
+    unsigned char *mask = malloc(2);
+    mask[0] = mask[1] = 1;
+    double two[2];
+    assert_int_equal(dh_parse_record(model, "90 pi 2*pi pi/2", 15, two, 2, mask, &blank, msg, sizeof msg), 4);
+    assert_close(two[0], M_PI / 2, 0, 1e-15);
+    assert_close(two[1], M_PI * M_PI / 180, 0, 1e-15);
+    free(mask);
 }
 
 static void test_errors_name_the_token(void **st)
