@@ -201,7 +201,7 @@ static unsigned char given[NOPTS];     /* which options the command line gave */
 
 static int looks_numeric(const char *s)
 {
-    return s[0] == '-' && (s[1] == '.' || (s[1] >= '0' && s[1] <= '9'));
+    return s[0] == '-' && dh_looks_like_value(s);
 }
 
 /* a whole string as one number */

@@ -377,4 +377,91 @@ check(rows[0] == "link,chain,type,d,a,alpha,theta,joint,mass,com_x,com_y,com_z" 
       and all(float(l.split(",")[4]) == js["links"][i]["a"] and float(l.split(",")[5]) == js["links"][i]["alpha"]
               and l.split(",")[7] == f"q{i + 1}" for i, l in enumerate(rows[1:])),
       "info csv: one row a link with json's numbers and the joint expression", r.stdout)
+
+# records take constant expressions (pi, + - * /, parentheses); a negative one is a value,
+# never an option; a bad one is named with its line and column
+def test_record_expressions():
+    r = run(["fk", "robots/ur5.dh", "0", "-pi/2", "0", "0", "0", "0"])
+    check(r.returncode == 0 and r.stderr == "" and
+          r.stdout == run(["fk", "robots/ur5.dh", "0", repr(-math.pi / 2), "0", "0", "0", "0"]).stdout,
+          "fk ur5 0 -pi/2 0 0 0 0: the same as the number", r.stderr)
+    exprs = "pi/2 -pi/4\n2*pi/3,(1+1)*0.25\n-(pi)  --1\n"
+    nums = "%r %r\n%r 0.5\n%r 1\n" % (math.pi / 2, -math.pi / 4, 2 * math.pi / 3, -math.pi)
+    a, b = run(["fk", "robots/planar2.dh"], exprs), run(["fk", "robots/planar2.dh"], nums)
+    check(a.returncode == 0 and a.stdout == b.stdout and len(a.stdout.splitlines()) == 3,
+          "stdin records: pi/2 -pi/4 2*pi/3 (1+1)*0.25 -(pi) read as their numbers", a.stderr)
+    r = run(["fk", "robots/planar2.dh"], "0 0\n0 0\npi/ 0\n")
+    check(r.returncode == 1 and len(r.stdout.splitlines()) == 2 and
+          r.stderr == "<stdin>:3: bad value 'pi/': expected a number, pi or '(' at column 4\n",
+          "a bad expression names its line, token and column", r.stderr)
+    r = run(["fk", "robots/planar2.dh", "-pi/", "0"])
+    check(r.returncode == 1 and
+          r.stderr == "command line: bad value '-pi/': expected a number, pi or '(' at column 5\n",
+          "-pi/ on the command line is a bad value, not an unknown option", r.stderr)
+    r = run(["fk", "robots/planar2.dh", "2pi", "0"])
+    check(r.returncode == 1 and "bad value '2pi': a product needs '*' (2*pi)" in r.stderr,
+          "2pi: the product needs '*'", r.stderr)
+    # with --deg an expression is in degrees, as a number is
+    a, b = run(["fk", "robots/planar2.dh", "--deg", "45*2", "-(30+15)"]), run(["fk", "robots/planar2.dh", "--deg", "90", "-45"])
+    check(a.returncode == 0 and a.stdout == b.stdout, "--deg: 45*2 -(30+15) is 90 -45 degrees", a.stderr)
+
+
+test_record_expressions()
+
+
+# Christoffel symbols as the textbook names them: csv c_i_j_k 1-based (the json array
+# christoffel[i][j][k] 0-based), pretty one symmetric matrix [c_ijk]_ij per equation k
+def test_christoffel_names():
+    args = ["dyn", "robots/planar2-remote.dh", "--christoffel", "0.3", "1.1", "0.5", "-0.2"]
+    c = json.loads(run(args + ["-f", "json"]).stdout)["christoffel"]
+    head, row = run(args + ["-f", "csv"]).stdout.splitlines()
+    csv = dict(zip(head.split(","), map(float, row.split(","))))
+    names = [k for k in head.split(",") if k.startswith("c_")]
+    check(names == ["c_%d_%d_%d" % (i, j, k) for i in (1, 2) for j in (1, 2) for k in (1, 2)] and
+          all(csv["c_%d_%d_%d" % (i + 1, j + 1, k + 1)] == c[i][j][k]
+              for i in range(2) for j in range(2) for k in range(2)),
+          "csv: c_1_1_1 ... c_2_2_2 (k fastest) are json christoffel[i][j][k], 1-based", head)
+    # the remotely driven arm: only c_112 = -c_221 (Spong) are non-zero
+    check(csv.get("c_1_1_2", 0) > 0.1 and csv.get("c_2_2_1") == -csv["c_1_1_2"] and
+          sum(v != 0 for k, v in csv.items() if k.startswith("c_")) == 2,
+          "planar2-remote: c_1_1_2 = -c_2_2_1, the rest 0", row)
+    pretty = run(args + ["-f", "pretty"]).stdout.split("c_ij")[1:]
+    mats = [[[float(x) for x in line.split()] for line in b.splitlines()[1:3]] for b in pretty]
+    check(len(pretty) == 2 and pretty[0].startswith("1 =\n") and pretty[1].startswith("2 =\n") and
+          all(abs(mats[k][i][j] - c[i][j][k]) <= 1e-6 for i in range(2) for j in range(2) for k in range(2)),
+          "pretty: c_ij1, c_ij2: rows i, columns j of equation k", pretty)
+
+
+test_christoffel_names()
+
+
+# ik says which task rows it solved (json and pretty "task"), and warns once a stream when
+# the target holds rows it leaves out, unless --task chose them
+def test_ik_task_rows():
+    poses = run(["fk", "robots/planar2.dh"], "0.3 0.5\n-0.2 1\n0.1 0.1\n").stdout
+    r = run(["ik", "robots/planar2.dh", "-f", "json"], poses)
+    out = [json.loads(x) for x in r.stdout.splitlines()]
+    warn = ("dhsolve: ik: warning: planar2 solves only the task rows x y; the target's z rx ry rz "
+            "are not matched (--task chooses the rows and silences this)\n")
+    check(r.returncode == 0 and len(out) == 3 and all(o.get("task") == "x y" and o["ok"] for o in out)
+          and r.stderr == warn, "ik planar2: task \"x y\" in every answer, one warning a stream", r.stderr)
+    r = run(["ik", "robots/planar2.dh", "--task", "x,y", "-f", "json"], poses)
+    check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout.splitlines()[0]).get("task") == "x y",
+          "ik planar2 --task x,y: the rows chosen, no warning", r.stderr)
+    r = run(["ik", "robots/planar2.dh", "--pose", "position", "-f", "pretty"], "1.7 0.3 0\n")
+    check(r.returncode == 0 and "task = x y\n" in r.stdout and r.stderr == "",
+          "ik planar2 --pose position: pretty task, no warning (the position was asked for)", r.stderr)
+    r = run(["ik", "robots/ppp.dh", "-f", "json"], run(["fk", "robots/ppp.dh", "0.1", "0.2", "0.3"]).stdout)
+    check(r.returncode == 0 and json.loads(r.stdout).get("task") == "x y z" and
+          r.stderr == "dhsolve: ik: warning: ppp solves only the task rows x y z; the target's rx ry rz are "
+          "not matched (--task chooses the rows and silences this)\n",
+          "ik ppp (three joints): task x y z, orientation not matched, said", r.stderr)
+    r = run(["ik", "robots/ur5.dh", "-f", "json"], run(["fk", "robots/ur5.dh", "qz"]).stdout)
+    check(r.returncode == 0 and r.stderr == "" and json.loads(r.stdout).get("task") == "x y z rx ry rz",
+          "ik ur5: all six task rows, no warning", r.stderr)
+    r = run(["ik", "robots/ur5.dh", "-f", "plain"], run(["fk", "robots/ur5.dh", "qz"]).stdout)
+    check(len(r.stdout.split()) == 6 + 3, "ik plain: q ok residual iterations only (task is no number)", r.stdout)
+
+
+test_ik_task_rows()
 print(f"1..{n}")
