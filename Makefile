@@ -22,7 +22,7 @@ BUILD    ?= build
 endif
 
 ALL_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(SAN) -MMD -MP \
-                -DDHSOLVE_VERSION='"$(VERSION)"' -DDHSOLVE_ROBOTDIR='"$(DATADIR)/robots"'
+                -DDHSOLVE_VERSION='"$(VERSION)"'
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(CXXFLAGS) $(SAN) -MMD -MP -isystem /usr/include/eigen3
 # code that includes Debian's KDL headers must agree with KDL's Eigen alignment
 KDL_FLAGS    := -std=c++17 -O2 -g $(SAN) -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 \
@@ -95,6 +95,15 @@ $(BUILD)/dhsolve-lcmtypes.jar: $(LCM_TYPES)
 $(BUILD)/lcmio.o $(BUILD)/verbs_serve.o $(BUILD)/tests/test_lcm: $(GEN_H)
 all test check: $(GEN_PY)
 .SECONDARY: $(GEN_H) $(LCM_TYPES:src/%.lcm=$(GEN_C)/%.c)
+
+# the robot directory compiled into paths.o follows DATADIR: `make install PREFIX=X` after
+# a plain `make` rebuilds it (the binary also looks beside itself first, see src/paths.c)
+$(BUILD)/paths.o: ALL_CFLAGS += -DDHSOLVE_ROBOTDIR='"$(DATADIR)/robots"'
+$(BUILD)/paths.o: $(BUILD)/datadir
+$(BUILD)/datadir: FORCE
+	@mkdir -p $(@D)
+	@echo '$(DATADIR)' | cmp -s - $@ || echo '$(DATADIR)' > $@
+.PHONY: FORCE
 
 $(LIB): $(LIB_OBJ)
 	rm -f $@

@@ -5,6 +5,7 @@
 #include "model.h"
 #include "numio.h"
 #include "out.h"
+#include "paths.h"
 #include "rank.h"
 #include "records.h"
 
@@ -19,9 +20,6 @@
 
 #ifndef DHSOLVE_VERSION
 #define DHSOLVE_VERSION "0.1.0"
-#endif
-#ifndef DHSOLVE_ROBOTDIR
-#define DHSOLVE_ROBOTDIR "/usr/local/share/dhsolve/robots"
 #endif
 
 #include "cli.h"
@@ -479,7 +477,7 @@ static dh_model *load_robot(const char *path, int print_warnings)
     dh_model *m = dh_load(path, &d, warn, sizeof warn);
     /* a bare name finds a shipped robot: $DHSOLVE_ROBOTS, then the installed ones */
     if (!m && d.line == 0 && !strchr(path, '/')) {
-        const char *dirs[2] = { getenv("DHSOLVE_ROBOTS"), DHSOLVE_ROBOTDIR };
+        const char *dirs[2] = { getenv("DHSOLVE_ROBOTS"), dh_robot_dir() };
         for (int i = 0; i < 2 && !m; i++) {
             if (!dirs[i] || !dirs[i][0]) continue;
             char p[1024];
