@@ -9,8 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <cmocka.h>
-
+#include "check.h"
 #include "dyn.h"
 #include "kin.h"
 #include "la.h"
@@ -18,27 +17,10 @@
 
 #define NMAX 8
 
-/* cmocka 1.1.5 has no assert_double_equal: |got - want| <= tol, both values printed */
-#define assert_near(got, want, tol, what) near_((got), (want), (tol), (what), __FILE__, __LINE__)
-static void near_(double got, double want, double tol, const char *what, const char *file, int line)
-{
-    if (fabs(got - want) <= tol) return;
-    print_error("%s: got %.17g, want %.17g (|diff| %.3g > tol %.3g)\n", what, got, want,
-                fabs(got - want), tol);
-    _fail(file, line);
-}
-
-/* xorshift64*, fixed seeds: failures reproduce */
-static uint64_t rng_state;
-static void rng_seed(uint64_t s) { rng_state = s * 0x9E3779B97F4A7C15ull + 1; }
-static double urand(double lo, double hi)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    uint64_t r = rng_state * 0x2545F4914F6CDD1Dull;
-    return lo + (hi - lo) * ((double)(r >> 11) / 9007199254740992.0);
-}
+/* check.h's generator, one stream per test: rng_seed at the start of each */
+static unsigned long long rng_state;
+static void rng_seed(uint64_t s) { rng_state = s; }
+static double urand(double lo, double hi) { return test_uniform(&rng_state, lo, hi); }
 
 static dh_model *load(const char *name)
 {
@@ -541,11 +523,11 @@ static void t_nodata(void **st)
     dh_free(m);
 }
 
-static void t_report(void **st)
+/* not a test (the closed-form tests assert each entry): a TAP comment after the run */
+static void report_closed(void)
 {
-    (void)st;
-    print_message("# closed forms, worst |error| / max|D|: D %.3g, c_ijk %.3g; phi / max|phi| %.3g\n",
-                  worst_D, worst_c, worst_g);
+    printf("# closed forms, worst |error| / max|D|: D %.3g, c_ijk %.3g; phi / max|phi| %.3g\n",
+           worst_D, worst_c, worst_g);
 }
 
 int main(void)
@@ -556,7 +538,6 @@ int main(void)
         cmocka_unit_test(t_fivebar_closed),
         cmocka_unit_test(t_fivebar_decoupled),
         cmocka_unit_test(t_ppp_closed),
-        cmocka_unit_test(t_report),
         cmocka_unit_test(t_spd),
         cmocka_unit_test(t_dD_and_skew),
         cmocka_unit_test(t_coriolis_contraction),
@@ -568,5 +549,7 @@ int main(void)
         cmocka_unit_test(t_energy),
         cmocka_unit_test(t_nodata),
     };
-    return cmocka_run_group_tests_name("dyn", tests, NULL, NULL);
+    int rc = cmocka_run_group_tests_name("dyn", tests, NULL, NULL);
+    report_closed();
+    return rc;
 }

@@ -37,6 +37,8 @@
 #include <string>
 #include <vector>
 
+#include "check.h"
+
 extern "C" {
 #include "model.h"
 #include "kin.h"
@@ -67,18 +69,11 @@ void tap(bool ok, const std::string &desc, const std::string &detail = "")
     std::fflush(stdout);
 }
 
-// splitmix64: the same numbers on every platform and library
+// check.h's generator behind the interface the tests use
 struct Rng {
-    uint64_t s;
+    unsigned long long s;
     explicit Rng(uint64_t seed) : s(seed) {}
-    double uniform(double lo, double hi)
-    {
-        uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-        z ^= z >> 31;
-        return lo + (hi - lo) * (double)(z >> 11) * (1.0 / 9007199254740992.0);
-    }
+    double uniform(double lo, double hi) { return test_uniform(&s, lo, hi); }
 };
 
 std::string vec(const double *v, int n)
@@ -109,7 +104,7 @@ bool close(const std::vector<double> &got, const std::vector<double> &want, doub
         if (!(e <= err)) err = e;  // NaN sticks
     }
     double scale = rel ? std::fmax(maxabs(want), floor) : 1.0;
-    if (err <= tol * scale) return true;
+    if (test_near(err, 0, tol * scale, 0)) return true;
     char buf[128];
     std::snprintf(buf, sizeof buf, "max error %.3g > %.3g", err, tol * scale);
     why = buf;
@@ -377,8 +372,8 @@ void test_puma_golden(const dh_model *m, const Converted &c)
     for (int j = 0; j < n; j++) gk[c.qidx[j]] = out(j);
     bool okd = true, okk = true;
     for (int j = 0; j < n; j++) {
-        okd = okd && std::fabs(g[j] - want[j]) <= 5e-5;
-        okk = okk && std::fabs(gk[j] - want[j]) <= 5e-5;
+        okd = okd && test_near(g[j], want[j], 5e-5, 0);
+        okk = okk && test_near(gk[j], want[j], 5e-5, 0);
     }
     tap(okd && okk, "dyn puma560: dh_gravity and KDL at qn equal Robotics Toolbox's golden value "
                     "(0, 31.6399, 6.0351, 0, 0.0283, 0) to 5e-5 abs",
