@@ -1,4 +1,4 @@
-"""The command line: help, version, formats, stdout/stderr discipline, options, install.
+"""The command line: help, version, formats, stdout/stderr discipline, options (install: test_install.sh).
 
 Values asserted here come from the definitions (T of a rotation about z, the straight
 planar arm), from the other output formats of the same run, or from the exit-status table
@@ -10,22 +10,16 @@ import subprocess
 import sys
 import tempfile
 
+import tap
+from tap import check
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.abspath(os.environ.get("DHSOLVE", os.path.join(ROOT, "dhsolve")))
-n = 0
 
 
 def run(args, stdin=None, env=None):
     return subprocess.run([BIN] + args, input=stdin, cwd=ROOT, env=env,
                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def check(cond, what, detail=""):
-    global n
-    n += 1
-    print(("ok" if cond else "not ok") + f" {n} - {what}")
-    if not cond and detail:
-        print("# " + str(detail).replace("\n", "\n# "))
 
 
 r = run(["--help"])
@@ -149,19 +143,6 @@ for args in (["fk", "robots/planar2.dh"], ["sim", "robots/planar2.dh", "--steps"
     check(long.returncode == 0 and long.stdout == short.stdout and long.stdout != "",
           f"{args[0]}: a 5000-character value on the command line reads whole", long.stderr)
 
-# install puts binary, man pages and robots in place; a bare robot name finds them
-with tempfile.TemporaryDirectory() as d:
-    p = subprocess.run(["make", "-s", "install", f"DESTDIR={d}", "PREFIX=/usr"], cwd=ROOT,
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    ok = p.returncode == 0 and all(os.path.exists(os.path.join(d, x)) for x in
-                                   ["usr/bin/dhsolve", "usr/share/man/man1/dhsolve.1",
-                                    "usr/share/man/man5/dhsolve.5", "usr/share/dhsolve/robots/ur5.dh"])
-    check(ok, "make install DESTDIR PREFIX", p.stdout)
-    env = dict(os.environ, DHSOLVE_ROBOTS=os.path.join(d, "usr/share/dhsolve/robots"))
-    r = subprocess.run([os.path.join(d, "usr/bin/dhsolve"), "fk", "planar2", "0", "0"], cwd="/",
-                       env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    check(r.returncode == 0 and r.stdout.split()[3] == "1.8", "a bare robot name is found in DHSOLVE_ROBOTS", r.stderr)
-
 # output errors
 r = subprocess.run(f"{BIN} fk robots/ur5.dh qz > /dev/full", shell=True, cwd=ROOT,
                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -169,4 +150,4 @@ check(r.returncode == 2 and "write error" in r.stderr, "write to a full disk: ex
 r = subprocess.run(f"yes 0.1 0.2 0.3 0.4 0.5 0.6 | head -200000 | {BIN} fk robots/ur5.dh | head -1",
                    shell=True, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 check(len(r.stdout.splitlines()) == 1 and r.stderr == "", "a reader that leaves early ends dhsolve quietly")
-print(f"1..{n}")
+sys.exit(tap.done())

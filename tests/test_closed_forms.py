@@ -15,6 +15,8 @@ import sys
 
 import numpy as np
 
+import tap
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, '..', 'scripts'))
 import closed_forms as cf  # noqa: E402
@@ -31,27 +33,6 @@ KEYS = {
     'id': {'tau'},
     'fd': {'qdd'},
 }
-
-
-class Tap:
-    def __init__(self):
-        self.n = 0
-        self.failed = 0
-
-    def check(self, ok, desc, detail=None):
-        self.n += 1
-        print('%s %d - %s' % ('ok' if ok else 'not ok', self.n, desc))
-        if not ok:
-            self.failed += 1
-            for line in (detail or '').splitlines():
-                print('#   ' + line)
-        sys.stdout.flush()
-
-    def done(self):
-        print('1..%d' % self.n)
-
-
-tap = Tap()
 
 
 def fmt(x):
@@ -479,8 +460,7 @@ def main():
     test_ur5_seed()
     test_rank()
     test_dynamics()
-    tap.done()
-    return 0
+    return tap.done()
 
 
 if __name__ == '__main__':

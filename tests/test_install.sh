@@ -1,6 +1,6 @@
 #!/bin/sh
-# test_install.sh - `make install` after `make` gives a binary that finds its robots by bare
-# name (TAP): into PREFIX=X (the compiled-in directory follows PREFIX), into a DESTDIR
+# test_install.sh - `make install` puts the binary, man pages, robots and completion in
+# place, and the binary finds its robots by bare name (TAP): into PREFIX=X (the compiled-in directory follows PREFIX), into a DESTDIR
 # staging tree and after the tree is moved (the binary looks beside itself first).  builds
 # in a copy of $BUILD, so the tree under test is never relinked.
 BUILD=${BUILD:-build}
@@ -25,6 +25,17 @@ check "$(cat "$T/build/datadir")" "$T/prefix/share/dhsolve" "the build remembers
 
 if mk install PREFIX=/opt/dhsolve-test DESTDIR="$T/stage"; then ok "make install DESTDIR=\$tmp/stage PREFIX=/opt/..."; else not_ok "make install DESTDIR" "$(tail -5 "$T/make.log")"; fi
 check "$(run "$T/stage/opt/dhsolve-test/bin/dhsolve")" "$want" "staged binary finds the staged robots (not yet at /opt)"
+for f in bin/dhsolve share/man/man1/dhsolve.1 share/man/man5/dhsolve.5 share/dhsolve/robots/ur5.dh \
+         share/dhsolve/robots/README share/bash-completion/completions/dhsolve; do
+    [ -f "$T/stage/opt/dhsolve-test/$f" ] || miss="$miss $f"
+done
+check "${miss:-none}" none "staged: binary, both man pages, robots and their README, bash completion"
+check "$(grep -c /opt/dhsolve-test/share/dhsolve/robots "$T/stage/opt/dhsolve-test/share/bash-completion/completions/dhsolve")" 1 \
+    "the completion looks in the final robot directory"
+# $DHSOLVE_ROBOTS comes first: a ur5.dh there that is the planar arm answers for ur5
+mkdir "$T/mine" && cp robots/planar2.dh "$T/mine/ur5.dh"
+check "$(cd / && DHSOLVE_ROBOTS="$T/mine" "$T/stage/opt/dhsolve-test/bin/dhsolve" fk ur5 0 0 2>&1)" \
+    "$("${DHSOLVE:-./dhsolve}" fk robots/planar2.dh 0 0)" "\$DHSOLVE_ROBOTS is searched before the installed robots"
 mv "$T/stage/opt/dhsolve-test" "$T/moved"
 check "$(run "$T/moved/bin/dhsolve")" "$want" "the installed tree moved elsewhere still finds its robots"
 check "$(cd / && env -u DHSOLVE_ROBOTS "$T/moved/bin/dhsolve" fk nosuchrobot home 2>&1; echo "rc $?")" \

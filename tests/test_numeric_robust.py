@@ -10,22 +10,11 @@ import subprocess
 import sys
 import tempfile
 
+import tap
+from tap import check as ok
+
 D = os.environ.get("DHSOLVE", "./dhsolve")
 TMP = tempfile.mkdtemp(prefix="dhnum.")
-n_test = 0
-n_fail = 0
-
-
-def ok(cond, name, detail=""):
-    global n_test, n_fail
-    n_test += 1
-    if cond:
-        print(f"ok {n_test} - {name}")
-    else:
-        n_fail += 1
-        print(f"not ok {n_test} - {name}")
-        for line in str(detail).splitlines()[:10]:
-            print(f"#   {line}")
 
 
 def run(args, stdin=""):
@@ -194,5 +183,4 @@ for s in [1e-6, 1.0, 1e3]:
     ok(good, f"UR5 scaled by {s:g}, q5 -> 0: sigma_min proportional to q5, rank 6 then 5",
        "\n".join(f"q5 {q5:g}: rank {x['rank']} sigma_min {x['sigma'][-1]:.6g}" for q5, x in zip(q5s, r)))
 
-print(f"1..{n_test}")
-sys.exit(1 if n_fail else 0)
+sys.exit(tap.done())
