@@ -46,7 +46,7 @@ printf '0 0\n0 \377\n' > "$T/nonutf8_bad.txt"
 printf '0 0\n0\r0\n' > "$T/cr_bad.txt"
 printf '0 0\r\n0.1 0.2\r\n' > "$T/crlf_ok.txt"
 
-R=$B/good_limits.dh
+R=tests/good/limits.dh
 # ---- the table ----
 table() {
 cat <<'EOF'
@@ -150,71 +150,71 @@ file | tests/bad/drive_tc_bad.dh | 3 | @:7:12: 'tc' needs two values (TC+ TC-)
 file | tests/bad/drive_jm_bad.dh | 3 | @:7:13: negative motor inertia
 file | tests/bad/drive_q_bad.dh | 3 | @:7:7: drive for q3, but the robot has 2 coordinates
 # robot files that load with a warning
-file | tests/bad/triangle_warn_bad.dh | 0 | @:7:16: warning: inertia of link 1 breaks the triangle inequality (principal moments 1 1 5)
-file | tests/bad/config_limit_warn_bad.dh | 0 | @:8:12: warning: config 'out': q1 is outside its limits
-# records (robot tests/bad/good_limits.dh: q1 in [-90, 90] deg, q2 in [-150, 150] deg)
-rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
-rec | tests/bad/many_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: expected 2 values, got 3
-rec | tests/bad/junk_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: not a number or a configuration of limited: 'abc'
-rec | tests/bad/nan_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: 'nan'
-rec | tests/bad/inf_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '-inf'
-rec | tests/bad/overflow_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: number out of range '1e400'
-rec | tests/bad/underflow_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: number out of range '1e-400'
-rec | tests/bad/hex_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0x1p-2'
-rec | tests/bad/suffix_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5rad'
-rec | tests/bad/semicolon_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5;'
-rec | tests/bad/config_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: expected 2 values, got 3
-rec | tests/bad/comment_lines_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:6: expected 2 values, got 3
-rec | tests/bad/last_line_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:3: expected 2 values, got 1
-rec | tests/bad/keep_going_bad.txt | fk tests/bad/good_limits.dh --keep-going | 1 | <stdin>:2: expected 2 values, got 1\n<stdin>:4: not a number or a configuration of limited: 'x'
-rec | tests/bad/few_bad.txt | jac tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
-rec | tests/bad/few_bad.txt | rank tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
-rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh -f csv | 1 | <stdin>:4: expected 2 values, got 1
-rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh -f json | 1 | <stdin>:4: expected 2 values, got 1
-rec | %T/long_rec_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: line longer than 1048576 bytes
-rec | %T/long_rec_ok.txt | fk tests/bad/good_limits.dh | 0 |
-rec | %T/tokens_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: expected 2 values, got 100000
-rec | %T/nul_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0x00 at column 2
-rec | %T/nonutf8_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0xff at column 3
-rec | %T/cr_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: invalid byte 0x0d at column 2
-rec | %T/crlf_ok.txt | fk tests/bad/good_limits.dh | 0 |
+file | tests/warn/triangle.dh | 0 | @:7:16: warning: inertia of link 1 breaks the triangle inequality (principal moments 1 1 5)
+file | tests/warn/config_limit.dh | 0 | @:8:12: warning: config 'out': q1 is outside its limits
+# records (robot tests/good/limits.dh: q1 in [-90, 90] deg, q2 in [-150, 150] deg)
+rec | tests/bad/few_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/many_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: expected 2 values, got 3
+rec | tests/bad/junk_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:3: not a number or a configuration of limited: 'abc'
+rec | tests/bad/nan_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: 'nan'
+rec | tests/bad/inf_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '-inf'
+rec | tests/bad/overflow_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:3: number out of range '1e400'
+rec | tests/bad/underflow_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: number out of range '1e-400'
+rec | tests/bad/hex_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0x1p-2'
+rec | tests/bad/suffix_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5rad'
+rec | tests/bad/semicolon_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: not a number or a configuration of limited: '0.5;'
+rec | tests/bad/config_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:3: expected 2 values, got 3
+rec | tests/bad/comment_lines_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:6: expected 2 values, got 3
+rec | tests/bad/last_line_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:3: expected 2 values, got 1
+rec | tests/bad/keep_going_bad.txt | fk tests/good/limits.dh --keep-going | 1 | <stdin>:2: expected 2 values, got 1\n<stdin>:4: not a number or a configuration of limited: 'x'
+rec | tests/bad/few_bad.txt | jac tests/good/limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | rank tests/good/limits.dh | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | fk tests/good/limits.dh -f csv | 1 | <stdin>:4: expected 2 values, got 1
+rec | tests/bad/few_bad.txt | fk tests/good/limits.dh -f json | 1 | <stdin>:4: expected 2 values, got 1
+rec | %T/long_rec_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: line longer than 1048576 bytes
+rec | %T/long_rec_ok.txt | fk tests/good/limits.dh | 0 |
+rec | %T/tokens_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: expected 2 values, got 100000
+rec | %T/nul_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: invalid byte 0x00 at column 2
+rec | %T/nonutf8_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: invalid byte 0xff at column 3
+rec | %T/cr_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: invalid byte 0x0d at column 2
+rec | %T/crlf_ok.txt | fk tests/good/limits.dh | 0 |
 rec | tests/bad/overflow_eval_bad.txt | fk tests/bad/overflow_eval_bad.dh | 1 | <stdin>:3: T is not finite: the robot's numbers overflow a double here
 rec | tests/bad/overflow_eval_bad.txt | jac tests/bad/overflow_eval_bad.dh | 0 |
-rec | - | fk tests/bad/good_limits.dh | 0 |
+rec | - | fk tests/good/limits.dh | 0 |
 # joint values outside the file's limits: --limits warn (default) | error | ignore
-rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
-rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits warn | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
-rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits error | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
-rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits error --keep-going | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
-rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits ignore | 0 |
-rec | tests/bad/limits_deg_bad.txt | fk tests/bad/good_limits.dh --deg --limits error --keep-going | 1 | <stdin>:3: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: q2 = 160 is outside its limits [-150, 150]
-rec | tests/bad/limits_deg_bad.txt | rank tests/bad/good_limits.dh --deg | 0 | <stdin>:3: warning: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: warning: q2 = 160 is outside its limits [-150, 150]
-cmd | - | fk tests/bad/good_limits.dh 2 0 --limits error | 1 | command line: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
-cmd | - | fk tests/bad/good_limits.dh 0 0 1 | 1 | command line: expected 2 values, got 3
-cmd | - | fk tests/bad/good_limits.dh 0 zero | 1 | command line: not a number or a configuration of limited: 'zero'
-cmd | - | fk tests/bad/good_limits.dh 1e400 0 | 1 | command line: number out of range '1e400'
-cmd | tests/bad | fk tests/bad/good_limits.dh | 2 | dhsolve: <stdin>: read error: Is a directory
+rec | tests/bad/limits_bad.txt | fk tests/good/limits.dh | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/good/limits.dh --limits warn | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/good/limits.dh --limits error | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/good/limits.dh --limits error --keep-going | 1 | <stdin>:3: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+rec | tests/bad/limits_bad.txt | fk tests/good/limits.dh --limits ignore | 0 |
+rec | tests/bad/limits_deg_bad.txt | fk tests/good/limits.dh --deg --limits error --keep-going | 1 | <stdin>:3: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: q2 = 160 is outside its limits [-150, 150]
+rec | tests/bad/limits_deg_bad.txt | rank tests/good/limits.dh --deg | 0 | <stdin>:3: warning: q1 = 100 is outside its limits [-90, 90]\n<stdin>:4: warning: q2 = 160 is outside its limits [-150, 150]
+cmd | - | fk tests/good/limits.dh 2 0 --limits error | 1 | command line: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+cmd | - | fk tests/good/limits.dh 0 0 1 | 1 | command line: expected 2 values, got 3
+cmd | - | fk tests/good/limits.dh 0 zero | 1 | command line: not a number or a configuration of limited: 'zero'
+cmd | - | fk tests/good/limits.dh 1e400 0 | 1 | command line: number out of range '1e400'
+cmd | tests/bad | fk tests/good/limits.dh | 2 | dhsolve: <stdin>: read error: Is a directory
 # options: unknown, missing argument, bad value, conflicting
-cmd | - | fk tests/bad/good_limits.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 -q | 2 | dhsolve: unknown option '-q'\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --format | 2 | dhsolve: option '--format' needs a value\nTry 'dhsolve --help' for more information.
-cmd | - | rank tests/bad/good_limits.dh 0 0 --tol | 2 | dhsolve: option '--tol' needs a value\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --limits | 2 | dhsolve: option '--limits' needs a value\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --format=xml | 2 | dhsolve: unknown format 'xml' (pretty, plain, csv, json)\nTry 'dhsolve --help' for more information.
-cmd | - | rank tests/bad/good_limits.dh 0 0 --tol 2 | 2 | dhsolve: --tol needs a number in (0, 1), not '2'\nTry 'dhsolve --help' for more information.
-cmd | - | rank tests/bad/good_limits.dh 0 0 --tol=nan | 2 | dhsolve: --tol needs a number in (0, 1), not 'nan'\nTry 'dhsolve --help' for more information.
-cmd | - | rank tests/bad/good_limits.dh 0 0 --tol 0 | 2 | dhsolve: --tol needs a number in (0, 1), not '0'\nTry 'dhsolve --help' for more information.
-cmd | - | rank tests/bad/good_limits.dh 0 0 --task x,w | 2 | dhsolve: bad --task 'x,w' (rows x y z rx ry rz, e.g. 'x,y')\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --limits=maybe | 2 | dhsolve: --limits must be warn, error or ignore, not 'maybe'\nTry 'dhsolve --help' for more information.
-cmd | - | jac tests/bad/good_limits.dh 0 0 --frame=world | 2 | dhsolve: --frame must be 'base' or 'tool', not 'world'\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
-cmd | - | jac tests/bad/good_limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --task and --tol apply to rank only\nTry 'dhsolve --help' for more information.
-cmd | - | info tests/bad/good_limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 -q | 2 | dhsolve: unknown option '-q'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --format | 2 | dhsolve: option '--format' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/good/limits.dh 0 0 --tol | 2 | dhsolve: option '--tol' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --limits | 2 | dhsolve: option '--limits' needs a value\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --format=xml | 2 | dhsolve: unknown format 'xml' (pretty, plain, csv, json)\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/good/limits.dh 0 0 --tol 2 | 2 | dhsolve: --tol needs a number in (0, 1), not '2'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/good/limits.dh 0 0 --tol=nan | 2 | dhsolve: --tol needs a number in (0, 1), not 'nan'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/good/limits.dh 0 0 --tol 0 | 2 | dhsolve: --tol needs a number in (0, 1), not '0'\nTry 'dhsolve --help' for more information.
+cmd | - | rank tests/good/limits.dh 0 0 --task x,w | 2 | dhsolve: bad --task 'x,w' (rows x y z rx ry rz, e.g. 'x,y')\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --limits=maybe | 2 | dhsolve: --limits must be warn, error or ignore, not 'maybe'\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --frame=world | 2 | dhsolve: --frame must be 'base' or 'tool', not 'world'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --task and --tol apply to rank only\nTry 'dhsolve --help' for more information.
+cmd | - | info tests/good/limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
 cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more information.
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
-cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
+cmd | - | solve tests/good/limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
 EOF
 }
