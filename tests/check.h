@@ -44,5 +44,20 @@ static inline void assert_close_at(double a, double b, double abs_tol, double re
         _fail(file, line);
     }
 }
+
+/* one test per robot, so a failure names its robot and the other robots still run:
+ * appends "NAME ROBOT" entries to tests[*n], each with its robot as *state.  run them with
+ * test_run_group(name, tests, n) */
+static inline void test_each_robot(struct CMUnitTest *tests, int *n, const char *name,
+                                   CMUnitTestFunction f, const char *const *robots, int nrobots)
+{
+    static char names[512][96];
+    static int used;
+    for (int i = 0; i < nrobots && used < 512; i++, used++) {
+        snprintf(names[used], sizeof names[0], "%s %s", name, robots[i]);
+        tests[(*n)++] = (struct CMUnitTest){ names[used], f, NULL, NULL, (void *)robots[i] };
+    }
+}
+#define test_run_group(name, tests, n) _cmocka_run_group_tests((name), (tests), (size_t)(n), NULL, NULL)
 #endif
 #endif

@@ -233,20 +233,22 @@ static const char *const dyn_robots[] = {
 };
 #define NROBOTS (sizeof dyn_robots / sizeof dyn_robots[0])
 
-/* run check at `iters` random states of every robot with dynamics data; seeds fixed */
+/* run check at `iters` random states of the test's robot (*st, one test per robot); seeds
+ * fixed */
 typedef void state_check(const dh_model *m, dh_dyn *w, const char *name);
-static void each_robot(uint64_t seed, int iters, state_check *check)
+static void each_robot(void **st, uint64_t seed, int iters, state_check *check)
 {
-    for (size_t r = 0; r < NROBOTS; r++) {
-        dh_model *m = load(dyn_robots[r]);
-        dh_dyn *w = dh_dyn_alloc(m);
-        assert_non_null(w);
-        assert_int_equal(dh_dyn_check(m, NULL, 0), DH_DYN_OK);
-        rng_seed(seed + r);
-        for (int it = 0; it < iters; it++) check(m, w, dyn_robots[r]);
-        dh_dyn_free(w);
-        dh_free(m);
-    }
+    const char *robot = *st;
+    size_t r = 0;
+    while (r < NROBOTS && dyn_robots[r] != robot) r++;
+    dh_model *m = load(robot);
+    dh_dyn *w = dh_dyn_alloc(m);
+    assert_non_null(w);
+    assert_int_equal(dh_dyn_check(m, NULL, 0), DH_DYN_OK);
+    rng_seed(seed + r);
+    for (int it = 0; it < iters; it++) check(m, w, robot);
+    dh_dyn_free(w);
+    dh_free(m);
 }
 
 /* D symmetric positive definite, rigid and with motor inertia */
@@ -264,7 +266,7 @@ static void spd_at(const dh_model *m, dh_dyn *w, const char *name)
         assert_true(ev[0] > 0);
     }
 }
-static void t_spd(void **st) { (void)st; each_robot(10, 25, spd_at); }
+static void t_spd(void **st) { each_robot(st, 10, 25, spd_at); }
 
 /* 5-point stencil of the whole D along direction u: independent of dhd_mass's bookkeeping */
 static void dir_deriv(const dh_model *m, dh_dyn *w, const double *q, const double *u, double h,
@@ -310,7 +312,7 @@ static void skew_at(const dh_model *m, dh_dyn *w, const char *name)
             assert_near(nij + nji, 0, 1e-8 * sD * sv, lab("%s (Ddot-2C) sym part [%d][%d]", name, i, j));
         }
 }
-static void t_dD_and_skew(void **st) { (void)st; each_robot(20, 10, skew_at); }
+static void t_dD_and_skew(void **st) { each_robot(st, 20, 10, skew_at); }
 
 /* dh_coriolis contracts with qd as it goes; it must equal sum_i c_ijk qd_i of the symbols */
 static void contract_at(const dh_model *m, dh_dyn *w, const char *name)
@@ -330,7 +332,7 @@ static void contract_at(const dh_model *m, dh_dyn *w, const char *name)
             assert_near(C[k * n + j], ref, 1e-12 * s, lab("%s C[%d][%d] vs sum_i c_ijk qd_i", name, k, j));
         }
 }
-static void t_coriolis_contraction(void **st) { (void)st; each_robot(60, 10, contract_at); }
+static void t_coriolis_contraction(void **st) { each_robot(st, 60, 10, contract_at); }
 
 /* tau from dh_inverse fed to dh_forward gives qdd back, with and without drives */
 static void roundtrip_at(const dh_model *m, dh_dyn *w, const char *name)
@@ -347,7 +349,7 @@ static void roundtrip_at(const dh_model *m, dh_dyn *w, const char *name)
             assert_near(back[k], qdd[k], 1e-8 * fmax(1, maxabs(n, qdd)), lab("%s qdd[%d] rigid %d", name, k, rigid));
     }
 }
-static void t_inverse_forward(void **st) { (void)st; each_robot(30, 10, roundtrip_at); }
+static void t_inverse_forward(void **st) { each_robot(st, 30, 10, roundtrip_at); }
 
 /* the two tau paths: newton-euler (exact, through the coupling) and D qdd + C qd + phi from
  * the numeric derivatives, with and without drives; 1e-9 relative to the largest entry */
@@ -373,9 +375,7 @@ static void rnea_lagrange_at(const dh_model *m, dh_dyn *w, const char *name)
 }
 static void t_rnea_lagrange(void **st)
 {
-    (void)st;
-    each_robot(50, 25, rnea_lagrange_at);
-    print_message("# tau newton-euler vs lagrangian, worst |difference| / max|tau|: %.3g\n", worst_tau);
+    each_robot(st, 50, 25, rnea_lagrange_at);
 }
 
 /* phi by differentiating V equals J_vc^T (-m g) */
@@ -389,7 +389,7 @@ static void gravity_at(const dh_model *m, dh_dyn *w, const char *name)
     for (int k = 0; k < n; k++)
         assert_near(g[k], ge[k], 1e-9 * fmax(1, maxabs(n, ge)), lab("%s phi[%d]", name, k));
 }
-static void t_gravity_exact(void **st) { (void)st; each_robot(40, 25, gravity_at); }
+static void t_gravity_exact(void **st) { each_robot(st, 40, 25, gravity_at); }
 
 /* Puma 560: the toolbox's golden gravity torques at qn, and its rne (Robotics Toolbox for
  * Python 1.5.0, Puma560().rne, C implementation) with and without motor inertia and friction */
@@ -528,6 +528,7 @@ static void report_closed(void)
 {
     printf("# closed forms, worst |error| / max|D|: D %.3g, c_ijk %.3g; phi / max|phi| %.3g\n",
            worst_D, worst_c, worst_g);
+    printf("# tau newton-euler vs lagrangian, worst |difference| / max|tau|: %.3g\n", worst_tau);
 }
 
 int main(void)
@@ -538,18 +539,22 @@ int main(void)
         cmocka_unit_test(t_fivebar_closed),
         cmocka_unit_test(t_fivebar_decoupled),
         cmocka_unit_test(t_ppp_closed),
-        cmocka_unit_test(t_spd),
-        cmocka_unit_test(t_dD_and_skew),
-        cmocka_unit_test(t_coriolis_contraction),
-        cmocka_unit_test(t_inverse_forward),
-        cmocka_unit_test(t_rnea_lagrange),
-        cmocka_unit_test(t_gravity_exact),
         cmocka_unit_test(t_puma_golden),
         cmocka_unit_test(t_friction),
         cmocka_unit_test(t_energy),
         cmocka_unit_test(t_nodata),
     };
+    /* the identities, one test per robot */
+    struct CMUnitTest each[6 * NROBOTS];
+    int n = 0;
+    test_each_robot(each, &n, "t_spd", t_spd, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_dD_and_skew", t_dD_and_skew, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_coriolis_contraction", t_coriolis_contraction, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_inverse_forward", t_inverse_forward, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_rnea_lagrange", t_rnea_lagrange, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_gravity_exact", t_gravity_exact, dyn_robots, NROBOTS);
     int rc = cmocka_run_group_tests_name("dyn", tests, NULL, NULL);
+    rc |= test_run_group("dyn per robot", each, n);
     report_closed();
     return rc;
 }

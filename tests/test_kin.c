@@ -9,7 +9,10 @@
 #include <string.h>
 
 static char robots[64][256];
+static const char *robot_list[64];
 static int nrobots;
+
+static int by_name(const void *a, const void *b) { return strcmp(a, b); }
 
 static void list_robots(void)
 {
@@ -21,6 +24,9 @@ static void list_robots(void)
             snprintf(robots[nrobots++], sizeof robots[0], "robots/%s", e->d_name);
     }
     if (d) closedir(d);
+    /* in name order, so the test names come out the same everywhere */
+    qsort(robots, (size_t)nrobots, sizeof robots[0], by_name);
+    for (int i = 0; i < nrobots; i++) robot_list[i] = robots[i];
 }
 
 static dh_model *load(const char *path)
@@ -31,12 +37,17 @@ static dh_model *load(const char *path)
     return m;
 }
 
-static void test_every_robot_loads(void **state)
+static void test_robots_found(void **state)
 {
     (void)state;
     assert_true(nrobots >= 12);
-    for (int i = 0; i < nrobots; i++) {
-        dh_model *m = load(robots[i]);
+}
+
+/* one test per robot (*state) */
+static void test_every_robot_loads(void **state)
+{
+    {
+        dh_model *m = load(*state);
         assert_non_null(m);
         assert_true(m->nconfig >= 1);
         dh_kin *k = dh_kin_alloc(m);
@@ -87,10 +98,9 @@ static void check_jacobian(const dh_model *m, const double *q0)
 
 static void test_jacobian_vs_central_difference(void **state)
 {
-    (void)state;
     unsigned long long seed = 12345;
-    for (int i = 0; i < nrobots; i++) {
-        dh_model *m = load(robots[i]);
+    {
+        dh_model *m = load(*state);
         assert_non_null(m);
         double q[DH_MAX_Q];
         for (int t = 0; t < 20; t++) {
@@ -129,10 +139,13 @@ static void test_jacobian_tool_axes(void **state)
 int main(void)
 {
     list_robots();
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_every_robot_loads),
-        cmocka_unit_test(test_jacobian_vs_central_difference),
+    struct CMUnitTest tests[2 * 64 + 2] = {
+        cmocka_unit_test(test_robots_found),
         cmocka_unit_test(test_jacobian_tool_axes),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    int n = 2;
+    test_each_robot(tests, &n, "test_every_robot_loads", test_every_robot_loads, robot_list, nrobots);
+    test_each_robot(tests, &n, "test_jacobian_vs_central_difference", test_jacobian_vs_central_difference,
+                    robot_list, nrobots);
+    return test_run_group("kin", tests, n);
 }
