@@ -157,10 +157,13 @@ pydeps: .venv/.stamp
 PLOTS := $(BUILD)/plots
 PY    := .venv/bin/python
 .PHONY: plots
-plots: $(BIN) .venv/.stamp-plots
+# plot_manipulability.py takes its closed forms from scripts/closed_forms.py (sympy: pydeps)
+plots: $(BIN) .venv/.stamp .venv/.stamp-plots
 	@mkdir -p $(PLOTS)
 	./$(BIN) scan robots/ur5.dh home --range q2=-180:180 --range q3=-180:180 --grid 241 --deg --tol 1e-3 --format csv \
-	  | $(PY) scripts/plot_manipulability.py -o $(PLOTS)/manipulability.png
+	  | $(PY) scripts/plot_manipulability.py --robot ur5 -o $(PLOTS)/manipulability.png
+	./$(BIN) scan robots/arm6.dh 0 0 0 0 90 0 --range q2=-180:180 --range q3=-180:180 --grid 241 --deg --tol 1e-3 --format csv \
+	  | $(PY) scripts/plot_manipulability.py --robot arm6 -o $(PLOTS)/manipulability-arm6.png
 	./$(BIN) scan robots/ur5.dh --samples 30000 --tol 1e-3 --format csv \
 	  | $(PY) scripts/plot_workspace.py -o $(PLOTS)/workspace.png --title "UR5 workspace"
 	./$(BIN) sim robots/planar2.dh 1 0.5 0 0 --time 10 --every 10 --format csv \

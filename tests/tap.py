@@ -3,6 +3,7 @@
     import tap                       # tests/ is the script's directory, so on sys.path
     tap.check(cond, "what holds", detail)   # "ok N - ..." or "not ok N - ..." + "#   detail"
     tap.equal(got, want, "what")     # check(got == want) with want and got as the detail
+    tap.skip("what", "why")          # "ok N - what # SKIP why": counted as neither
     sys.exit(tap.done())             # the plan "1..N"; 1 when a check failed
 
 tests/run.sh counts the "ok" and "not ok" lines."""
@@ -26,6 +27,12 @@ def check(cond, desc, detail=""):
 
 def equal(got, want, desc):
     return check(got == want, desc, f"want: {want}\ngot:  {got}")
+
+
+def skip(desc, why):
+    global n
+    n += 1
+    print(f"ok {n} - {desc} # SKIP {why}")
 
 
 def done():
