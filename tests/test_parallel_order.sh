@@ -5,14 +5,11 @@
 # cores make them finish out of order.  fixed-seed records; TAP on stdout.
 DHSOLVE=${DHSOLVE:-./dhsolve}
 ROBOT=robots/ur5.dh
-n=0 failed=0
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-notok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; }
-check() { if eval "$2"; then ok "$1"; else notok "$1"; fi; }
+. "$(dirname "$0")/tap.sh"
 
 if ! command -v parallel > /dev/null 2>&1; then
-    echo "ok 1 # skip GNU parallel is not installed (Debian package parallel, make deps)"
-    echo "1..1"
+    skip "GNU parallel keeps the order" "GNU parallel is not installed (Debian package parallel, make deps)"
+    echo "1..$n"
     exit 0
 fi
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/dhorder.XXXXXX")
@@ -24,29 +21,29 @@ awk 'BEGIN { srand(20240611); for (i = 1; i <= 20000; i++) {
         if (i % 997 == 0) print "# a comment"; if (i % 1009 == 0) print "";
         for (k = 1; k <= 6; k++) printf "%.17g%s", (2 * rand() - 1) * 3.14159, k < 6 ? " " : "\n" } }' > "$tmp/q"
 "$DHSOLVE" fk "$ROBOT" < "$tmp/q" > "$tmp/serial"
-check "the serial run gives one record per input record" \
+holds "the serial run gives one record per input record" \
     '[ "$(wc -l < "$tmp/serial")" -eq 20000 ]'
 
 parallel --pipe --keep-order --block 64k -j 4 "$DHSOLVE" fk "$ROBOT" < "$tmp/q" > "$tmp/p1"
-check "parallel --pipe --keep-order --block 64k -j 4: byte-identical to the serial run" \
+holds "parallel --pipe --keep-order --block 64k -j 4: byte-identical to the serial run" \
     'cmp -s "$tmp/serial" "$tmp/p1"'
 
 parallel --pipe --keep-order --block 4M -j 2 "$DHSOLVE" fk "$ROBOT" < "$tmp/q" > "$tmp/p2"
-check "parallel --pipe --keep-order --block 4M -j 2: byte-identical to the serial run" \
+holds "parallel --pipe --keep-order --block 4M -j 2: byte-identical to the serial run" \
     'cmp -s "$tmp/serial" "$tmp/p2"'
 
 parallel --pipepart -a "$tmp/q" --keep-order --block 64k -j 4 "$DHSOLVE" fk "$ROBOT" > "$tmp/p3"
-check "parallel --pipepart -a FILE --keep-order -j 4: byte-identical to the serial run" \
+holds "parallel --pipepart -a FILE --keep-order -j 4: byte-identical to the serial run" \
     'cmp -s "$tmp/serial" "$tmp/p3"'
 
 parallel --pipe --keep-order --block 64k -j 4 "$DHSOLVE" jac "$ROBOT" --format json < "$tmp/q" > "$tmp/p4"
 "$DHSOLVE" jac "$ROBOT" --format json < "$tmp/q" > "$tmp/serial.json"
-check "jac --format json through parallel: byte-identical to the serial run" \
+holds "jac --format json through parallel: byte-identical to the serial run" \
     'cmp -s "$tmp/serial.json" "$tmp/p4"'
 
 # without --keep-order the same records come back, in the order the jobs finish
 parallel --pipe --block 64k -j 4 "$DHSOLVE" fk "$ROBOT" < "$tmp/q" > "$tmp/p5"
-check "without --keep-order: the same records (sorted outputs equal)" \
+holds "without --keep-order: the same records (sorted outputs equal)" \
     '[ "$(sort "$tmp/p5" | cksum)" = "$(sort "$tmp/serial" | cksum)" ]'
 
 echo "1..$n"
