@@ -1,7 +1,8 @@
 #!/bin/sh
 # tests/fuzz/run.sh SECONDS BUILD TARGET... - run each libFuzzer target for SECONDS (make fuzz).
 # the working corpus of target fuzz_NAME is BUILD/corpus/NAME, seeded from
-# tests/fuzz/corpus/NAME and (robot files) robots/ and tests/bad/, (records) tests/bad/*.txt.
+# tests/fuzz/corpus/NAME and (robot files) robots/, tests/bad/, tests/good/ and tests/warn/,
+# (records) tests/bad/*.txt.
 # a crash, leak, timeout or out-of-memory input is copied to tests/fuzz/regress/NAME-<sha1>
 # (tests/test_fuzz_regress.sh replays those through ./dhsolve) and the run fails.
 # FUZZ_MERGE=1 merges the new inputs that add coverage into tests/fuzz/corpus/NAME.
@@ -15,7 +16,7 @@ for bin in "$@"; do
     art=$build/artifacts/$name
     mkdir -p "$work" "$art" "tests/fuzz/corpus/$name"
     case $name in
-        robotfile) cp robots/*.dh tests/bad/*.dh "$work"/ 2>/dev/null ;;
+        robotfile) cp robots/*.dh tests/bad/*.dh tests/good/*.dh tests/warn/*.dh "$work"/ 2>/dev/null ;;
         record) cp tests/bad/*.txt "$work"/ 2>/dev/null ;;
         lcm) ;;   # tests/fuzz/corpus/lcm holds encoded joint states
     esac
