@@ -22,7 +22,7 @@ BUILD    ?= build
 endif
 
 ALL_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(WARN) $(CFLAGS) $(SAN) -MMD -MP \
-                -DDHSOLVE_VERSION='"$(VERSION)"' -DDHSOLVE_ROBOTDIR='"$(DATADIR)/robots"'
+                -DDHSOLVE_VERSION='"$(VERSION)"'
 ALL_CXXFLAGS := -std=c++17 $(WARN) $(CXXFLAGS) $(SAN) -MMD -MP -isystem /usr/include/eigen3
 # code that includes Debian's KDL headers must agree with KDL's Eigen alignment
 KDL_FLAGS    := -std=c++17 -O2 -g $(SAN) -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 \
@@ -96,6 +96,15 @@ $(BUILD)/lcmio.o $(BUILD)/verbs_serve.o $(BUILD)/tests/test_lcm: $(GEN_H)
 all test check: $(GEN_PY)
 .SECONDARY: $(GEN_H) $(LCM_TYPES:src/%.lcm=$(GEN_C)/%.c)
 
+# the robot directory compiled into paths.o follows DATADIR: `make install PREFIX=X` after
+# a plain `make` rebuilds it (the binary also looks beside itself first, see src/paths.c)
+$(BUILD)/paths.o: ALL_CFLAGS += -DDHSOLVE_ROBOTDIR='"$(DATADIR)/robots"'
+$(BUILD)/paths.o: $(BUILD)/datadir
+$(BUILD)/datadir: FORCE
+	@mkdir -p $(@D)
+	@echo '$(DATADIR)' | cmp -s - $@ || echo '$(DATADIR)' > $@
+.PHONY: FORCE
+
 $(LIB): $(LIB_OBJ)
 	rm -f $@
 	ar rcs $@ $^
@@ -148,10 +157,13 @@ pydeps: .venv/.stamp
 PLOTS := $(BUILD)/plots
 PY    := .venv/bin/python
 .PHONY: plots
-plots: $(BIN) .venv/.stamp-plots
+# plot_manipulability.py takes its closed forms from scripts/closed_forms.py (sympy: pydeps)
+plots: $(BIN) .venv/.stamp .venv/.stamp-plots
 	@mkdir -p $(PLOTS)
 	./$(BIN) scan robots/ur5.dh home --range q2=-3.141592653589793:3.141592653589793 --range q3=-3.141592653589793:3.141592653589793 --grid 241 --tol 1e-3 --format csv \
-	  | $(PY) scripts/plot_manipulability.py -o $(PLOTS)/manipulability.png
+	  | $(PY) scripts/plot_manipulability.py --robot ur5 -o $(PLOTS)/manipulability.png
+	./$(BIN) scan robots/arm6.dh 0 0 0 0 1.5707963267948966 0 --range q2=-3.141592653589793:3.141592653589793 --range q3=-3.141592653589793:3.141592653589793 --grid 241 --tol 1e-3 --format csv \
+	  | $(PY) scripts/plot_manipulability.py --robot arm6 -o $(PLOTS)/manipulability-arm6.png
 	./$(BIN) scan robots/ur5.dh --samples 30000 --tol 1e-3 --format csv \
 	  | $(PY) scripts/plot_workspace.py -o $(PLOTS)/workspace.png --title "UR5 workspace"
 	./$(BIN) sim robots/planar2.dh 1 0.5 0 0 --time 10 --every 10 --format csv \
