@@ -142,6 +142,11 @@ struct ctx {
     const verb *target;
     int (*record)(ctx *c, const verb *v, const double *rec, const char *where);
     void (*warn)(ctx *c, const char *msg);
+    /* run verbs reading their own values: the stream's rules for them.  angles: warn once
+     * a stream when a revolute value of q (nq) beyond a turn looks like degrees; header: 1
+     * when line is the first of stdin that is not blank and a csv header (skip it) */
+    void (*angles)(ctx *c, const double *q, const char *where);
+    int (*header)(ctx *c, const char *line, size_t len);
 };
 
 

@@ -212,6 +212,7 @@ static int parse_number(const char *v, double *x)
     return used && used == strlen(v) && !range;
 }
 
+/* an int, or a long or long long (both 8 bytes here) */
 static void store_int(void *field, size_t size, long long x)
 {
     if (size == sizeof(int)) *(int *)field = (int)x;
@@ -309,7 +310,10 @@ static void parse_options(int argc, char **argv, options *o)
                 s = &opt_table[k];
         if (!s) usage_error("unknown option '%s'", a);
         given[s - opt_table] = 1;
-        if (s->kind == K_HELP) exit(help() ? (die(EXIT_SYSTEM, "write error: %s", strerror(errno)), 0) : 0);
+        if (s->kind == K_HELP) {
+            if (help()) write_failed();
+            exit(0);
+        }
         if (s->kind == K_VERSION) {
             printf("dhsolve %s\n", DHSOLVE_VERSION);
             if (fflush(stdout)) write_failed();
@@ -424,11 +428,13 @@ static void catch_stops(void)
     sigaction(SIGTERM, &sa, NULL);
 }
 
-/* wait for input unless a whole line is buffered; 0, or the signal that asked to stop.
+/* wait for input unless a whole line is buffered, the records so far written first (a
+ * reader of a pipe sees them while dhsolve waits); 0, or the signal that asked to stop.
  * the signals are blocked from the check to the wait, so none is missed in between */
-static int wait_input(const dh_reader *rd)
+static int wait_input(const dh_reader *rd, dh_out *out)
 {
     if (rd->eof || memchr(rd->buf + rd->start, '\n', rd->end - rd->start)) return stop_signal;
+    if (dh_out_flush(out)) write_failed();
     sigset_t stops, old;
     sigemptyset(&stops);
     sigaddset(&stops, SIGINT);
@@ -457,6 +463,7 @@ typedef struct {
     unsigned char *deg;     /* (nmax) --deg converts this value */
     double *conv;           /* (3 x nq) output items in degrees, echoed input */
     int deg_warned;         /* "looks like degrees" said once */
+    int seen_line;          /* a line of stdin that is not blank was read */
 } stream;
 
 static stream S;
@@ -571,22 +578,28 @@ static void stdin_where(char *w, long line)
     w[8 + n] = 0;
 }
 
+/* a revolute value beyond a turn without --deg is most likely degrees: say so once */
+static void angles_hook(ctx *c, const double *q, const char *where)
+{
+    const dh_model *m = c->m;
+    if (c->o->deg || S.deg_warned || c->target) return;
+    for (int i = 0; i < m->nq; i++)
+        if (m->q_revolute[i] && fabs(q[i]) > 2 * M_PI) {
+            char x[40];
+            dhio_format(q[i], x);
+            record_msg(c, "%s: warning: q%d = %s looks like degrees; add --deg\n", where, i + 1, x);
+            S.deg_warned = 1;
+            return;
+        }
+}
+
 /* limits, then eval, the non-finite check and the output; 0, or 1 when the record
  * failed (message printed) */
 static int run_record(ctx *c, const verb *v, const double *rec, const char *where)
 {
     const dh_model *m = c->m;
-    /* a revolute value beyond a turn without --deg is most likely degrees: say so once */
     int q0 = v->lead ? S.lead : 0;
-    if (!c->o->deg && !S.deg_warned && !c->target && c->nvals >= q0 + m->nq)
-        for (int q = 0; q < m->nq; q++)
-            if (m->q_revolute[q] && fabs(rec[q0 + q]) > 2 * M_PI) {
-                char x[40];
-                dhio_format(rec[q0 + q], x);
-                record_msg(c, "%s: warning: q%d = %s looks like degrees; add --deg\n", where, q + 1, x);
-                S.deg_warned = 1;
-                break;
-            }
+    if (c->nvals >= q0 + m->nq) angles_hook(c, rec + q0, where);
     if (c->o->limits != LIMITS_IGNORE && !v->lead)
         for (int q = 0; q < m->nq; q++) {
             if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
@@ -679,16 +692,25 @@ static int is_header(const dh_model *m, const char *s, size_t len)
     }
 }
 
-/* records from stdin to the end (or the first bad one without --keep-going); a csv
- * header as the first line that is not blank is skipped */
+/* the first line of stdin that is not blank may be a csv header: 1 to skip it */
+static int header_hook(ctx *c, const char *line, size_t len)
+{
+    const char *p = line, *e = line + len;
+    while (p < e && is_sep(*p)) p++;
+    if (S.seen_line || p == e || *p == '#') return 0;
+    S.seen_line = 1;
+    return is_header(c->m, line, len);
+}
+
+/* records from stdin to the end (or the first bad one without --keep-going) */
 static int stream_stdin(ctx *c)
 {
     dh_reader rd;
     if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_SYSTEM, "out of memory");
     char where[64];
-    int status = 0, first = 1;
+    int status = 0;
     for (;;) {
-        if (wait_input(&rd)) break;
+        if (wait_input(&rd, c->out)) break;
         const char *line;
         size_t len;
         int r = dh_read_line(&rd, &line, &len), bad = 0, blank = 0;
@@ -698,11 +720,8 @@ static int stream_stdin(ctx *c)
         if (r == DH_READ_TOOLONG) {
             record_msg(c, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
             bad = 1;
-        } else if (first && is_header(c->m, line, len)) {
-            first = 0;
-            continue;
-        } else bad = parse_and_run(c, line, len, where, &blank);
-        if (!blank) first = 0;
+        } else if (header_hook(c, line, len)) continue;
+        else bad = parse_and_run(c, line, len, where, &blank);
         if (bad) {
             status = EXIT_RECORD;
             if (!c->o->keep_going) break;
@@ -741,6 +760,8 @@ static void setup(ctx *c, const verb *v, const verb *target)
     c->target = target;
     c->record = record_hook;
     c->warn = warn_hook;
+    c->angles = angles_hook;
+    c->header = header_hook;
     if (v->setup && v->setup(c)) {
         fprintf(stderr, "%s: %s\n", o->robot, c->err);
         exit(EXIT_USAGE);

@@ -167,6 +167,7 @@ static int run_sim(ctx *c)
             if (blank) snprintf(c->err, sizeof c->err, "command line: no initial state");
             return EXIT_RECORD;
         }
+        if (c->angles) c->angles(c, q, "command line");
     }
     if (!o->nvalues || per_step) {
         if (dh_reader_init(&rd, STDIN_FILENO)) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
@@ -186,8 +187,9 @@ static int run_sim(ctx *c)
             status = EXIT_RECORD;
             goto done;
         }
+        if (c->header && c->header(c, s, len)) continue;
         if (sim_parse(c, s, len, q, 2 * n, 2, where, &blank)) { status = EXIT_RECORD; goto done; }
-        if (!blank) break;
+        if (!blank) { if (c->angles) c->angles(c, q, where); break; }
     }
     if (o->torque && !per_step) {
         size_t tl = strlen(o->torque);
@@ -217,7 +219,8 @@ static int run_sim(ctx *c)
                     status = EXIT_RECORD;
                     goto done;
                 }
-                if (sim_parse(c, s, len, tau, n, 0, where, &blank)) { status = EXIT_RECORD; goto done; }
+                blank = c->header && c->header(c, s, len);
+                if (!blank && sim_parse(c, s, len, tau, n, 0, where, &blank)) { status = EXIT_RECORD; goto done; }
             } while (blank);
         }
         if ((st = dh_sim_step(m, q, qd, tau, dt, o->rigid, d->w))) {

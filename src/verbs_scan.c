@@ -71,6 +71,7 @@ static int setup_scan(ctx *c)
         free(line);
         if (got < 0) { snprintf(c->err, sizeof c->err, "%s", msg); return 1; }
         if (got != n) { snprintf(c->err, sizeof c->err, "expected %d values (a configuration), got %d", n, got); return 1; }
+        if (c->angles) c->angles(c, w->base, "command line");
     }
     for (int i = 0; i < n; i++) {
         w->vary[i] = !have_base;

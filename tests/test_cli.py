@@ -216,6 +216,19 @@ except subprocess.TimeoutExpired:
 check(p.returncode == 143 and whole_lines(o, 16) and len(o.splitlines()) == 2,
       "fk waiting on stdin: SIGTERM writes both records and exits 143", (p.returncode, o, e))
 
+# a stream writes its answers while it waits for more input (a live pipe needs no --unbuffered)
+p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subprocess.PIPE,
+                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+p.stdin.write("0 0\n")
+p.stdin.flush()
+import select
+ready = select.select([p.stdout], [], [], 5)[0]
+line = p.stdout.readline() if ready else ""
+p.stdin.close()
+p.stdout.read()
+p.wait()
+check(line.split()[:4] == ["1", "0", "0", "1.8"], "fk: the answer comes out while stdin stays open", line)
+
 # F6: a bad --torque says what is wrong with it, whatever stdout is
 r = run(["sim", "robots/planar2.dh", "0", "0", "0", "0", "--torque", "1"])
 check(r.returncode == 2 and r.stderr == "dhsolve: --torque: expected 2 values, got 1\n",
@@ -362,6 +375,17 @@ check(r.returncode == 0 and r.stderr == "command line: warning: q1 = 10 looks li
 r = run(["fk", "robots/planar2.dh"], "0 0\n0 90\n45 0\n")
 check(r.returncode == 0 and r.stderr == "<stdin>:2: warning: q2 = 90 looks like degrees; add --deg\n"
       and len(r.stdout.splitlines()) == 3, "a stream warns once, at its first such record", r.stderr)
+r = run(["sim", "robots/planar2.dh", "30", "60", "0", "0", "--steps", "1"])
+check(r.returncode == 0 and r.stderr == "command line: warning: q1 = 30 looks like degrees; add --deg\n",
+      "sim: the same warning for its initial state", r.stderr)
+r = run(["scan", "robots/planar2.dh", "0", "400", "--range", "q1=0:1", "--grid", "2"])
+check(r.returncode == 0 and r.stderr == "command line: warning: q2 = 400 looks like degrees; add --deg\n",
+      "scan: the same warning for its values", r.stderr)
+r = run(["sim", "robots/planar2.dh", "--steps", "1"], "q1,q2,qd1,qd2\n0.1 0.2 0 0\n")
+check(r.returncode == 0 and r.stdout == run(["sim", "robots/planar2.dh", "--steps", "1"], "0.1 0.2 0 0\n").stdout,
+      "sim: a csv header before the initial state is skipped", r.stderr)
+r = run(["sim", "robots/planar2.dh", "0", "0", "0", "0", "--torque", "-"], "tau1,tau2\n1 2\n")
+check(r.returncode == 0 and len(r.stdout.splitlines()) == 2, "sim --torque -: a csv header before the torques is skipped", r.stderr)
 check(run(["fk", "robots/planar2.dh", "--deg", "0", "90"]).stderr == "" and
       run(["fk", "robots/ppp.dh", "0", "0", "30"]).stderr == "",
       "no warning with --deg, nor for a prismatic coordinate")
