@@ -422,10 +422,18 @@ static void catch_stops(void)
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_stop;
-    sa.sa_flags = SA_RESTART;   /* reads and writes go on; only the wait for input ends */
+    sa.sa_flags = 0;            /* a write blocked on a reader that does not read ends */
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+}
+
+/* every whole record to stdout; a write that a stop cut short ends dhsolve quietly */
+static void flush_out(dh_out *out)
+{
+    int r = dh_out_flush(out);
+    if (r == DH_OUT_STOPPED && stop_signal) exit(EXIT_SIGNAL + stop_signal);
+    if (r) write_failed();
 }
 
 /* wait for input unless a whole line is buffered, the records so far written first (a
@@ -434,7 +442,7 @@ static void catch_stops(void)
 static int wait_input(const dh_reader *rd, dh_out *out)
 {
     if (rd->eof || memchr(rd->buf + rd->start, '\n', rd->end - rd->start)) return stop_signal;
-    if (dh_out_flush(out)) write_failed();
+    flush_out(out);
     sigset_t stops, old;
     sigemptyset(&stops);
     sigaddset(&stops, SIGINT);
@@ -472,7 +480,7 @@ static stream S;
  * both streams sees them in order */
 static void record_msg(ctx *c, const char *fmt, ...)
 {
-    if (c->out && dh_out_flush(c->out)) write_failed();
+    flush_out(c->out);
     va_list ap;
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
@@ -549,6 +557,7 @@ static int output(ctx *c, const dh_item *items, int n, const double *rec)
     int nin = c->o->echo && rec ? echo_items(c, rec, in) : 0;
     int r = nin ? dh_out_record_echo(c->out, in, nin, it, n) : dh_out_record(c->out, it, n);
     if (r == DH_OUT_NOMEM) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    if (r == DH_OUT_STOPPED && stop_signal) return EXIT_SIGNAL + stop_signal;
     if (r) { snprintf(c->err, sizeof c->err, "write error: %s", strerror(errno)); return EXIT_SYSTEM; }
     return 0;
 }
@@ -624,7 +633,9 @@ static int run_record(ctx *c, const verb *v, const double *rec, const char *wher
         record_msg(c, "%s: %s is not finite: the robot's numbers overflow a double here\n", where, bad);
         return 1;
     }
-    if (output(c, items, n, rec)) die(EXIT_SYSTEM, "%s", c->err);
+    int st = output(c, items, n, rec);
+    if (st >= EXIT_SIGNAL) exit(st);
+    if (st) die(EXIT_SYSTEM, "%s", c->err);
     if (c->soft_fail) {
         /* output whole, yet failed (ik: target not reached): report, go on, exit 1 at the end */
         c->soft_fail = 0;
@@ -813,6 +824,7 @@ int main(int argc, char **argv)
     dh_out out;
     dh_out_init(&out, STDOUT_FILENO, o.format);
     out.unbuffered = o.unbuffered;
+    out.stop = &stop_signal;
     c.out = &out;
     setup(&c, v, target);
     if (!target) catch_stops();     /* serve catches its own */
@@ -822,7 +834,7 @@ int main(int argc, char **argv)
         status = v->run(&c);
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
         if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
-        else if (status && status < EXIT_SIGNAL) { dh_out_flush(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
+        else if (status && status < EXIT_SIGNAL) { flush_out(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     } else if (o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
@@ -833,7 +845,7 @@ int main(int argc, char **argv)
     } else status = stream_stdin(&c);
     if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
-    if (dh_out_flush(&out)) write_failed();
+    flush_out(&out);
     dh_out_free(&out);
     teardown(&c);
     free(o.values); free(o.ranges);

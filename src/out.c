@@ -377,11 +377,18 @@ static void cut_back(dh_out *o, size_t wrote)
 
 int dh_out_flush(dh_out *o)
 {
-    if (o->failed) { errno = o->failed; return DH_OUT_WRITE; }
+    if (o->failed) { errno = o->failed; return o->failed == EINTR ? DH_OUT_STOPPED : DH_OUT_WRITE; }
     size_t w = 0;
     while (w < o->done) {
         ssize_t k = write(o->fd, o->buf + w, o->done - w);
-        if (k < 0 && errno == EINTR) continue;
+        /* a blocking write returns early only for a caught signal: one that asked to stop
+         * ends it, rather than wait for a reader that does not read */
+        if ((k < 0 && errno == EINTR) || (k > 0 && (size_t)k < o->done - w && o->stop && *o->stop)) {
+            if (k > 0) w += (size_t)k;
+            cut_back(o, w);
+            o->failed = EINTR;
+            return DH_OUT_STOPPED;
+        }
         if (k <= 0) {
             int e = k < 0 ? errno : EIO;
             cut_back(o, w);
@@ -392,7 +399,7 @@ int dh_out_flush(dh_out *o)
         w += (size_t)k;
     }
     /* the record in the making (none at a record's end) moves to the front */
-    memmove(o->buf, o->buf + o->done, o->len - o->done);
+    if (o->len > o->done) memmove(o->buf, o->buf + o->done, o->len - o->done);
     o->len -= o->done;
     o->done = 0;
     o->nends = 0;

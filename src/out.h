@@ -8,6 +8,7 @@
 #ifndef DH_OUT_H
 #define DH_OUT_H
 
+#include <signal.h>
 #include <stddef.h>
 
 enum dh_format { DH_PRETTY, DH_PLAIN, DH_CSV, DH_JSON };
@@ -39,8 +40,10 @@ size_t dh_item_size(const dh_item *it);
 
 #define DH_OUT_CHUNK (1 << 16)
 
-/* what a call returns: 0, or why it failed (errno says more for DH_OUT_WRITE) */
-enum { DH_OUT_OK = 0, DH_OUT_NOMEM = -1, DH_OUT_WRITE = -2 };
+/* what a call returns: 0, or why it failed (errno says more for DH_OUT_WRITE);
+ * DH_OUT_STOPPED: a signal (SIGINT, SIGTERM) ended a write that was blocked (a reader
+ * that does not read), and what was not written is dropped */
+enum { DH_OUT_OK = 0, DH_OUT_NOMEM = -1, DH_OUT_WRITE = -2, DH_OUT_STOPPED = -3 };
 
 typedef struct {
     int format;
@@ -53,6 +56,7 @@ typedef struct {
     size_t *ends;       /* ends of the whole records in buf (to truncate a regular file) */
     size_t nends, capends;
     int failed;         /* a write failed: nothing more is written */
+    const volatile sig_atomic_t *stop;  /* nonzero: a stop was asked for */
 } dh_out;
 
 void dh_out_init(dh_out *o, int fd, int format);

@@ -216,6 +216,21 @@ except subprocess.TimeoutExpired:
 check(p.returncode == 143 and whole_lines(o, 16) and len(o.splitlines()) == 2,
       "fk waiting on stdin: SIGTERM writes both records and exits 143", (p.returncode, o, e))
 
+# a stop while stdout is blocked (a reader that does not read) ends at once, not on the next read
+rfd, wfd = os.pipe()
+p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"], cwd=ROOT,
+                     stdout=wfd, stderr=subprocess.PIPE)
+os.close(wfd)
+time.sleep(1.0)
+p.send_signal(signal.SIGTERM)
+try:
+    err = p.communicate(timeout=5)[1]
+except subprocess.TimeoutExpired:
+    p.kill()
+    err = p.communicate()[1]
+os.close(rfd)
+check(p.returncode == 143 and err == b"", "sim blocked on a full pipe: SIGTERM ends it, exit 143", (p.returncode, err))
+
 # a stream writes its answers while it waits for more input (a live pipe needs no --unbuffered)
 p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subprocess.PIPE,
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -315,14 +330,19 @@ def as_limit(limit):
 
 
 seen = set()
-for mb in range(40, 400, 8):
+# an address-sanitizer build reserves terabytes of address space: RLIMIT_AS cannot test it
+for mb in (range(40, 400, 8) if not BIN.endswith("-san") else []):
     p = subprocess.run([BIN, "dyn", big, "--christoffel", "--limits", "ignore"], input=rec + "\n", cwd=ROOT,
                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=as_limit(mb << 20))
     seen.add(p.stderr.strip())
     if p.returncode == 0:
         break
-check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
-      "out of memory while composing a record is 'out of memory', not a write error", seen)
+if BIN.endswith("-san"):
+    n += 1
+    print(f"ok {n} - out of memory while composing a record # SKIP RLIMIT_AS under the address sanitizer")
+else:
+    check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
+          "out of memory while composing a record is 'out of memory', not a write error", seen)
 # ---- streams (issue 10 item 12): --echo, a csv header in the input, --deg out ----
 fk = run(["fk", "robots/planar2.dh", "0.1", "0.2"]).stdout
 r = run(["fk", "robots/planar2.dh", "0.1", "0.2", "--echo"])
