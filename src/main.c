@@ -679,27 +679,27 @@ static int parse_and_run(ctx *c, const char *line, size_t len, const char *where
 
 static int is_sep(char ch) { return ch == ' ' || ch == '\t' || ch == ','; }
 
-/* a csv header (pandas writes one: q1,q2 or t,q1,...): every field a name, one at least
- * ending in a digit (so "pi pi" is a record), none a configuration of the robot */
+/* a csv header (pandas writes one: q1,q2 or t,q1,...): every field a name, none a
+ * configuration of the robot, one of them q1, tau1 or T11 (the first column of a joint,
+ * torque or pose record), so a mistyped record ("h9") is still an error */
 static int is_header(const dh_model *m, const char *s, size_t len)
 {
     const char *p = s, *e = s + len;
-    int numbered = 0;
+    int anchored = 0;
     for (;;) {
         while (p < e && is_sep(*p)) p++;
-        if (p == e) return numbered;
+        if (p == e) return anchored;
         const char *t = p;
         if (!isalpha((unsigned char)*p) && *p != '_') return 0;
         while (p < e && (isalnum((unsigned char)*p) || *p == '_')) p++;
         if (p < e && !is_sep(*p)) return 0;
         char name[DH_NAME_MAX];
         size_t tl = (size_t)(p - t);
-        if (tl < sizeof name) {
-            memcpy(name, t, tl);
-            name[tl] = 0;
-            if (dh_config_find(m, name) >= 0) return 0;
-        }
-        numbered |= isdigit((unsigned char)p[-1]) != 0;
+        if (tl >= sizeof name) continue;
+        memcpy(name, t, tl);
+        name[tl] = 0;
+        if (dh_config_find(m, name) >= 0) return 0;
+        anchored |= !strcmp(name, "q1") || !strcmp(name, "tau1") || !strcmp(name, "T11");
     }
 }
 

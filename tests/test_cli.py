@@ -365,6 +365,11 @@ want = run(["jac", "robots/planar2.dh"], rows).stdout
 for header in ["q1,q2\n", "\n# from pandas\nq1,q2\n", "t q1 q2\n"]:
     r = run(["jac", "robots/planar2.dh"], header + rows)
     check(r.returncode == 0 and r.stdout == want and r.stderr == "", f"a csv header line {header.strip()!r} is skipped", r.stderr)
+r = run(["jac", "robots/planar2.dh"], "h9\n0.1,0.2\n")
+check(r.returncode == 1 and r.stderr == "<stdin>:1: not a number or a configuration of planar2: 'h9'\n",
+      "a mistyped first record (no q1 among its names) is still an error", r.stderr)
+r = run(["ik", "robots/planar2.dh"], run(["fk", "robots/planar2.dh", "-f", "csv", "0.1", "0.2"]).stdout)
+check(r.returncode == 0 and r.stdout.split()[2] == "1", "fk's csv (header T11,...) reads into ik", r.stdout + r.stderr)
 r = run(["jac", "robots/planar2.dh"], "0.1,0.2\nq1,q2\n")
 check(r.returncode == 1 and "<stdin>:2: not a number or a configuration" in r.stderr,
       "only the first line can be a header: a later one is a bad record", r.stderr)
