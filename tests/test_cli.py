@@ -194,7 +194,12 @@ for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
     with tempfile.TemporaryFile("w+") as out:
         p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"],
                              cwd=ROOT, stdout=out, stderr=subprocess.PIPE, text=True)
-        time.sleep(1.0)
+        # running (records on their way) before the signal, however loaded the machine
+        for _ in range(200):
+            if os.fstat(out.fileno()).st_size > 0:
+                break
+            time.sleep(0.05)
+        time.sleep(0.2)
         p.send_signal(sig)
         err = p.communicate()[1]
         out.seek(0)
@@ -206,22 +211,24 @@ p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subproces
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 p.stdin.write("0 0\n0.1 0.2\n")
 p.stdin.flush()
-time.sleep(0.5)
+import select
+got = p.stdout.readline() + p.stdout.readline() if select.select([p.stdout], [], [], 10)[0] else ""
 p.send_signal(signal.SIGTERM)
 try:
     o, e = p.communicate(timeout=5)
 except subprocess.TimeoutExpired:
     p.kill()
     o, e = p.communicate()
-check(p.returncode == 143 and whole_lines(o, 16) and len(o.splitlines()) == 2,
-      "fk waiting on stdin: SIGTERM writes both records and exits 143", (p.returncode, o, e))
+check(p.returncode == 143 and whole_lines(got, 16) and len(got.splitlines()) == 2 and o == "" and e == "",
+      "fk waiting on stdin: both records out, SIGTERM ends it at once with 143", (p.returncode, got, o, e))
 
 # a stop while stdout is blocked (a reader that does not read) ends at once, not on the next read
 rfd, wfd = os.pipe()
 p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"], cwd=ROOT,
                      stdout=wfd, stderr=subprocess.PIPE)
 os.close(wfd)
-time.sleep(1.0)
+select.select([rfd], [], [], 10)     # running, then left to fill the pipe and block
+time.sleep(0.5)
 p.send_signal(signal.SIGTERM)
 try:
     err = p.communicate(timeout=5)[1]
@@ -236,7 +243,6 @@ p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subproces
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 p.stdin.write("0 0\n")
 p.stdin.flush()
-import select
 ready = select.select([p.stdout], [], [], 5)[0]
 line = p.stdout.readline() if ready else ""
 p.stdin.close()
