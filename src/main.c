@@ -210,6 +210,7 @@ static int parse_number(const char *v, double *x)
     return used && used == strlen(v) && !range;
 }
 
+/* an int, or a long or long long (both 8 bytes here) */
 static void store_int(void *field, size_t size, long long x)
 {
     if (size == sizeof(int)) *(int *)field = (int)x;
@@ -307,7 +308,10 @@ static void parse_options(int argc, char **argv, options *o)
                 s = &opt_table[k];
         if (!s) usage_error("unknown option '%s'", a);
         given[s - opt_table] = 1;
-        if (s->kind == K_HELP) exit(help() ? (die(EXIT_SYSTEM, "write error: %s", strerror(errno)), 0) : 0);
+        if (s->kind == K_HELP) {
+            if (help()) write_failed();
+            exit(0);
+        }
         if (s->kind == K_VERSION) {
             printf("dhsolve %s\n", DHSOLVE_VERSION);
             if (fflush(stdout)) write_failed();
@@ -415,17 +419,27 @@ static void catch_stops(void)
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_stop;
-    sa.sa_flags = SA_RESTART;   /* reads and writes go on; only the wait for input ends */
+    sa.sa_flags = 0;            /* a write blocked on a reader that does not read ends */
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 }
 
-/* wait for input unless a whole line is buffered; 0, or the signal that asked to stop.
+/* every whole record to stdout; a write that a stop cut short ends dhsolve quietly */
+static void flush_out(dh_out *out)
+{
+    int r = dh_out_flush(out);
+    if (r == DH_OUT_STOPPED && stop_signal) exit(EXIT_SIGNAL + stop_signal);
+    if (r) write_failed();
+}
+
+/* wait for input unless a whole line is buffered, the records so far written first (a
+ * reader of a pipe sees them while dhsolve waits); 0, or the signal that asked to stop.
  * the signals are blocked from the check to the wait, so none is missed in between */
-static int wait_input(const dh_reader *rd)
+static int wait_input(const dh_reader *rd, dh_out *out)
 {
     if (rd->eof || memchr(rd->buf + rd->start, '\n', rd->end - rd->start)) return stop_signal;
+    flush_out(out);
     sigset_t stops, old;
     sigemptyset(&stops);
     sigaddset(&stops, SIGINT);
@@ -454,6 +468,7 @@ typedef struct {
     unsigned char *deg;     /* (nmax) --deg converts this value */
     double *conv;           /* (3 x nq) output items in degrees, echoed input */
     int deg_warned;         /* "looks like degrees" said once */
+    int seen_line;          /* a line of stdin that is not blank was read */
 } stream;
 
 static stream S;
@@ -462,7 +477,7 @@ static stream S;
  * both streams sees them in order */
 static void record_msg(ctx *c, const char *fmt, ...)
 {
-    if (c->out && dh_out_flush(c->out)) write_failed();
+    flush_out(c->out);
     va_list ap;
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
@@ -539,6 +554,7 @@ static int output(ctx *c, const dh_item *items, int n, const double *rec)
     int nin = c->o->echo && rec ? echo_items(c, rec, in) : 0;
     int r = nin ? dh_out_record_echo(c->out, in, nin, it, n) : dh_out_record(c->out, it, n);
     if (r == DH_OUT_NOMEM) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    if (r == DH_OUT_STOPPED && stop_signal) return EXIT_SIGNAL + stop_signal;
     if (r) { snprintf(c->err, sizeof c->err, "write error: %s", strerror(errno)); return EXIT_SYSTEM; }
     return 0;
 }
@@ -568,22 +584,28 @@ static void stdin_where(char *w, long line)
     w[8 + n] = 0;
 }
 
+/* a revolute value beyond a turn without --deg is most likely degrees: say so once */
+static void angles_hook(ctx *c, const double *q, const char *where)
+{
+    const dh_model *m = c->m;
+    if (c->o->deg || S.deg_warned || c->target) return;
+    for (int i = 0; i < m->nq; i++)
+        if (m->q_revolute[i] && fabs(q[i]) > 2 * M_PI) {
+            char x[40];
+            dhio_format(q[i], x);
+            record_msg(c, "%s: warning: q%d = %s looks like degrees; add --deg\n", where, i + 1, x);
+            S.deg_warned = 1;
+            return;
+        }
+}
+
 /* limits, then eval, the non-finite check and the output; 0, or 1 when the record
  * failed (message printed) */
 static int run_record(ctx *c, const verb *v, const double *rec, const char *where)
 {
     const dh_model *m = c->m;
-    /* a revolute value beyond a turn without --deg is most likely degrees: say so once */
     int q0 = v->lead ? S.lead : 0;
-    if (!c->o->deg && !S.deg_warned && !c->target && c->nvals >= q0 + m->nq)
-        for (int q = 0; q < m->nq; q++)
-            if (m->q_revolute[q] && fabs(rec[q0 + q]) > 2 * M_PI) {
-                char x[40];
-                dhio_format(rec[q0 + q], x);
-                record_msg(c, "%s: warning: q%d = %s looks like degrees; add --deg\n", where, q + 1, x);
-                S.deg_warned = 1;
-                break;
-            }
+    if (c->nvals >= q0 + m->nq) angles_hook(c, rec + q0, where);
     if (c->o->limits != LIMITS_IGNORE && !v->lead)
         for (int q = 0; q < m->nq; q++) {
             if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
@@ -608,7 +630,9 @@ static int run_record(ctx *c, const verb *v, const double *rec, const char *wher
         record_msg(c, "%s: %s is not finite: the robot's numbers overflow a double here\n", where, bad);
         return 1;
     }
-    if (output(c, items, n, rec)) die(EXIT_SYSTEM, "%s", c->err);
+    int st = output(c, items, n, rec);
+    if (st >= EXIT_SIGNAL) exit(st);
+    if (st) die(EXIT_SYSTEM, "%s", c->err);
     if (c->soft_fail) {
         /* output whole, yet failed (ik: target not reached): report, go on, exit 1 at the end */
         c->soft_fail = 0;
@@ -652,40 +676,49 @@ static int parse_and_run(ctx *c, const char *line, size_t len, const char *where
 
 static int is_sep(char ch) { return ch == ' ' || ch == '\t' || ch == ','; }
 
-/* a csv header (pandas writes one: q1,q2 or t,q1,...): every field a name, one at least
- * ending in a digit (so "pi pi" is a record), none a configuration of the robot */
+/* a csv header (pandas writes one: q1,q2 or t,q1,...): every field a name, none a
+ * configuration of the robot, one of them q1, tau1 or T11 (the first column of a joint,
+ * torque or pose record), so a mistyped record ("h9") is still an error */
 static int is_header(const dh_model *m, const char *s, size_t len)
 {
     const char *p = s, *e = s + len;
-    int numbered = 0;
+    int anchored = 0;
     for (;;) {
         while (p < e && is_sep(*p)) p++;
-        if (p == e) return numbered;
+        if (p == e) return anchored;
         const char *t = p;
         if (!isalpha((unsigned char)*p) && *p != '_') return 0;
         while (p < e && (isalnum((unsigned char)*p) || *p == '_')) p++;
         if (p < e && !is_sep(*p)) return 0;
         char name[DH_NAME_MAX];
         size_t tl = (size_t)(p - t);
-        if (tl < sizeof name) {
-            memcpy(name, t, tl);
-            name[tl] = 0;
-            if (dh_config_find(m, name) >= 0) return 0;
-        }
-        numbered |= isdigit((unsigned char)p[-1]) != 0;
+        if (tl >= sizeof name) continue;
+        memcpy(name, t, tl);
+        name[tl] = 0;
+        if (dh_config_find(m, name) >= 0) return 0;
+        anchored |= !strcmp(name, "q1") || !strcmp(name, "tau1") || !strcmp(name, "T11");
     }
 }
 
-/* records from stdin to the end (or the first bad one without --keep-going); a csv
- * header as the first line that is not blank is skipped */
+/* the first line of stdin that is not blank may be a csv header: 1 to skip it */
+static int header_hook(ctx *c, const char *line, size_t len)
+{
+    const char *p = line, *e = line + len;
+    while (p < e && is_sep(*p)) p++;
+    if (S.seen_line || p == e || *p == '#') return 0;
+    S.seen_line = 1;
+    return is_header(c->m, line, len);
+}
+
+/* records from stdin to the end (or the first bad one without --keep-going) */
 static int stream_stdin(ctx *c)
 {
     dh_reader rd;
     if (dh_reader_init(&rd, STDIN_FILENO)) die(EXIT_SYSTEM, "out of memory");
     char where[64];
-    int status = 0, first = 1;
+    int status = 0;
     for (;;) {
-        if (wait_input(&rd)) break;
+        if (wait_input(&rd, c->out)) break;
         const char *line;
         size_t len;
         int r = dh_read_line(&rd, &line, &len), bad = 0, blank = 0;
@@ -695,11 +728,8 @@ static int stream_stdin(ctx *c)
         if (r == DH_READ_TOOLONG) {
             record_msg(c, "%s: line longer than %d bytes\n", where, DH_LINE_MAX);
             bad = 1;
-        } else if (first && is_header(c->m, line, len)) {
-            first = 0;
-            continue;
-        } else bad = parse_and_run(c, line, len, where, &blank);
-        if (!blank) first = 0;
+        } else if (header_hook(c, line, len)) continue;
+        else bad = parse_and_run(c, line, len, where, &blank);
         if (bad) {
             status = EXIT_RECORD;
             if (!c->o->keep_going) break;
@@ -738,6 +768,8 @@ static void setup(ctx *c, const verb *v, const verb *target)
     c->target = target;
     c->record = record_hook;
     c->warn = warn_hook;
+    c->angles = angles_hook;
+    c->header = header_hook;
     if (v->setup && v->setup(c)) {
         fprintf(stderr, "%s: %s\n", o->robot, c->err);
         exit(EXIT_USAGE);
@@ -789,6 +821,7 @@ int main(int argc, char **argv)
     dh_out out;
     dh_out_init(&out, STDOUT_FILENO, o.format);
     out.unbuffered = o.unbuffered;
+    out.stop = &stop_signal;
     c.out = &out;
     setup(&c, v, target);
     if (!target) catch_stops();     /* serve catches its own */
@@ -798,7 +831,7 @@ int main(int argc, char **argv)
         status = v->run(&c);
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
         if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
-        else if (status && status < EXIT_SIGNAL) { dh_out_flush(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
+        else if (status && status < EXIT_SIGNAL) { flush_out(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     } else if (o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
@@ -809,7 +842,7 @@ int main(int argc, char **argv)
     } else status = stream_stdin(&c);
     if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
-    if (dh_out_flush(&out)) write_failed();
+    flush_out(&out);
     dh_out_free(&out);
     teardown(&c);
     free(o.values); free(o.ranges);

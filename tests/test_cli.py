@@ -175,7 +175,12 @@ for sig, want in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
     with tempfile.TemporaryFile("w+") as out:
         p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"],
                              cwd=ROOT, stdout=out, stderr=subprocess.PIPE, text=True)
-        time.sleep(1.0)
+        # running (records on their way) before the signal, however loaded the machine
+        for _ in range(200):
+            if os.fstat(out.fileno()).st_size > 0:
+                break
+            time.sleep(0.05)
+        time.sleep(0.2)
         p.send_signal(sig)
         err = p.communicate()[1]
         out.seek(0)
@@ -187,15 +192,44 @@ p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subproces
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 p.stdin.write("0 0\n0.1 0.2\n")
 p.stdin.flush()
-time.sleep(0.5)
+import select
+got = p.stdout.readline() + p.stdout.readline() if select.select([p.stdout], [], [], 10)[0] else ""
 p.send_signal(signal.SIGTERM)
 try:
     o, e = p.communicate(timeout=5)
 except subprocess.TimeoutExpired:
     p.kill()
     o, e = p.communicate()
-check(p.returncode == 143 and whole_lines(o, 16) and len(o.splitlines()) == 2,
-      "fk waiting on stdin: SIGTERM writes both records and exits 143", (p.returncode, o, e))
+check(p.returncode == 143 and whole_lines(got, 16) and len(got.splitlines()) == 2 and o == "" and e == "",
+      "fk waiting on stdin: both records out, SIGTERM ends it at once with 143", (p.returncode, got, o, e))
+
+# a stop while stdout is blocked (a reader that does not read) ends at once, not on the next read
+rfd, wfd = os.pipe()
+p = subprocess.Popen([BIN, "sim", "robots/planar2.dh", "0.1", "0.2", "0", "0", "--time", "1e9"], cwd=ROOT,
+                     stdout=wfd, stderr=subprocess.PIPE)
+os.close(wfd)
+select.select([rfd], [], [], 10)     # running, then left to fill the pipe and block
+time.sleep(0.5)
+p.send_signal(signal.SIGTERM)
+try:
+    err = p.communicate(timeout=5)[1]
+except subprocess.TimeoutExpired:
+    p.kill()
+    err = p.communicate()[1]
+os.close(rfd)
+check(p.returncode == 143 and err == b"", "sim blocked on a full pipe: SIGTERM ends it, exit 143", (p.returncode, err))
+
+# a stream writes its answers while it waits for more input (a live pipe needs no --unbuffered)
+p = subprocess.Popen([BIN, "fk", "robots/planar2.dh"], cwd=ROOT, stdin=subprocess.PIPE,
+                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+p.stdin.write("0 0\n")
+p.stdin.flush()
+ready = select.select([p.stdout], [], [], 5)[0]
+line = p.stdout.readline() if ready else ""
+p.stdin.close()
+p.stdout.read()
+p.wait()
+check(line.split()[:4] == ["1", "0", "0", "1.8"], "fk: the answer comes out while stdin stays open", line)
 
 # F6: a bad --torque says what is wrong with it, whatever stdout is
 r = run(["sim", "robots/planar2.dh", "0", "0", "0", "0", "--torque", "1"])
@@ -283,14 +317,19 @@ def as_limit(limit):
 
 
 seen = set()
-for mb in range(40, 400, 8):
+# an address-sanitizer build reserves terabytes of address space: RLIMIT_AS cannot test it
+for mb in (range(40, 400, 8) if not BIN.endswith("-san") else []):
     p = subprocess.run([BIN, "dyn", big, "--christoffel", "--limits", "ignore"], input=rec + "\n", cwd=ROOT,
                        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=as_limit(mb << 20))
     seen.add(p.stderr.strip())
     if p.returncode == 0:
         break
-check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
-      "out of memory while composing a record is 'out of memory', not a write error", seen)
+if BIN.endswith("-san"):
+    n += 1
+    print(f"ok {n} - out of memory while composing a record # SKIP RLIMIT_AS under the address sanitizer")
+else:
+    check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
+          "out of memory while composing a record is 'out of memory', not a write error", seen)
 # ---- streams (issue 10 item 12): --echo, a csv header in the input, --deg out ----
 fk = run(["fk", "robots/planar2.dh", "0.1", "0.2"]).stdout
 r = run(["fk", "robots/planar2.dh", "0.1", "0.2", "--echo"])
@@ -313,6 +352,11 @@ want = run(["jac", "robots/planar2.dh"], rows).stdout
 for header in ["q1,q2\n", "\n# from pandas\nq1,q2\n", "t q1 q2\n"]:
     r = run(["jac", "robots/planar2.dh"], header + rows)
     check(r.returncode == 0 and r.stdout == want and r.stderr == "", f"a csv header line {header.strip()!r} is skipped", r.stderr)
+r = run(["jac", "robots/planar2.dh"], "h9\n0.1,0.2\n")
+check(r.returncode == 1 and r.stderr == "<stdin>:1: not a number or a configuration of planar2: 'h9'\n",
+      "a mistyped first record (no q1 among its names) is still an error", r.stderr)
+r = run(["ik", "robots/planar2.dh"], run(["fk", "robots/planar2.dh", "-f", "csv", "0.1", "0.2"]).stdout)
+check(r.returncode == 0 and r.stdout.split()[2] == "1", "fk's csv (header T11,...) reads into ik", r.stdout + r.stderr)
 r = run(["jac", "robots/planar2.dh"], "0.1,0.2\nq1,q2\n")
 check(r.returncode == 1 and "<stdin>:2: not a number or a configuration" in r.stderr,
       "only the first line can be a header: a later one is a bad record", r.stderr)
@@ -343,6 +387,17 @@ check(r.returncode == 0 and r.stderr == "command line: warning: q1 = 10 looks li
 r = run(["fk", "robots/planar2.dh"], "0 0\n0 90\n45 0\n")
 check(r.returncode == 0 and r.stderr == "<stdin>:2: warning: q2 = 90 looks like degrees; add --deg\n"
       and len(r.stdout.splitlines()) == 3, "a stream warns once, at its first such record", r.stderr)
+r = run(["sim", "robots/planar2.dh", "30", "60", "0", "0", "--steps", "1"])
+check(r.returncode == 0 and r.stderr == "command line: warning: q1 = 30 looks like degrees; add --deg\n",
+      "sim: the same warning for its initial state", r.stderr)
+r = run(["scan", "robots/planar2.dh", "0", "400", "--range", "q1=0:1", "--grid", "2"])
+check(r.returncode == 0 and r.stderr == "command line: warning: q2 = 400 looks like degrees; add --deg\n",
+      "scan: the same warning for its values", r.stderr)
+r = run(["sim", "robots/planar2.dh", "--steps", "1"], "q1,q2,qd1,qd2\n0.1 0.2 0 0\n")
+check(r.returncode == 0 and r.stdout == run(["sim", "robots/planar2.dh", "--steps", "1"], "0.1 0.2 0 0\n").stdout,
+      "sim: a csv header before the initial state is skipped", r.stderr)
+r = run(["sim", "robots/planar2.dh", "0", "0", "0", "0", "--torque", "-"], "tau1,tau2\n1 2\n")
+check(r.returncode == 0 and len(r.stdout.splitlines()) == 2, "sim --torque -: a csv header before the torques is skipped", r.stderr)
 check(run(["fk", "robots/planar2.dh", "--deg", "0", "90"]).stderr == "" and
       run(["fk", "robots/ppp.dh", "0", "0", "30"]).stderr == "",
       "no warning with --deg, nor for a prismatic coordinate")
