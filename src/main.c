@@ -468,6 +468,7 @@ typedef struct {
     unsigned char *deg;     /* (nmax) --deg converts this value */
     double *conv;           /* (3 x nq) output items in degrees, echoed input */
     int deg_warned;         /* "looks like degrees" said once */
+    int parse_warned;       /* the record parser's warning (pi/2 under --deg) said once */
     int seen_line;          /* a line of stdin that is not blank was read */
 } stream;
 
@@ -662,6 +663,7 @@ static int parse_and_run(ctx *c, const char *line, size_t len, const char *where
     if (blank) *blank = b;
     if (b && blank) return 0;
     if (got < 0) { record_msg(c, "%s: %s\n", where, msg); return 1; }
+    if (msg[0] && !S.parse_warned) { record_msg(c, "%s: %s\n", where, msg); S.parse_warned = 1; }
     if (got != S.nmax && got != S.nmin) {
         if (S.nmin != S.nmax) record_msg(c, "%s: expected %d or %d values, got %d\n", where, S.nmin, S.nmax, got);
         else record_msg(c, "%s: expected %d values, got %d\n", where, S.nmax, got);

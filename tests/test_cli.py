@@ -500,4 +500,10 @@ def test_ik_task_rows():
 
 
 test_ik_task_rows()
+# a constant expression under --deg is in degrees: said once a stream, output unchanged
+r = run(["fk", "robots/planar2.dh", "--deg"], "pi/2 0\n0 pi\n")
+check(r.returncode == 0 and len(r.stdout.splitlines()) == 2 and
+      r.stderr == "<stdin>:1: warning: --deg reads 'pi/2' as 1.5708 degrees; for pi/2 rad write 90\n",
+      "--deg with pi/2 in a record: one warning a stream", r.stderr)
+
 sys.exit(tap.done())

@@ -6,6 +6,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static const double T[4] = { 1, -0.5, 0, 2 };
 static const double q[3] = { 0.1, -2, 1e-20 };
@@ -14,12 +15,10 @@ static const double lost[4] = { 0, 1, 1, 0 };
 /* both records in one format, as the bytes written */
 static char *render(int format)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
+    FILE *f = tmpfile();
     assert_non_null(f);
     dh_out o;
-    dh_out_init(&o, f, format);
+    dh_out_init(&o, fileno(f), format);
     for (int rec = 0; rec < 2; rec++) {
         const dh_item items[] = {
             { .key = "T", .kind = DH_ITEM_MATRIX, .rows = 2, .cols = 2, .v = T },
@@ -33,7 +32,15 @@ static char *render(int format)
         };
         assert_int_equal(dh_out_record(&o, items, (int)(sizeof items / sizeof *items)), 0);
     }
+    assert_int_equal(dh_out_flush(&o), 0);
     dh_out_free(&o);
+    /* dh_out writes the descriptor, not the stream: its end is the length */
+    long len = lseek(fileno(f), 0, SEEK_END);
+    assert_true(len >= 0);
+    char *buf = calloc((size_t)len + 1, 1);
+    assert_non_null(buf);
+    rewind(f);
+    assert_int_equal(fread(buf, 1, (size_t)len, f), (size_t)len);
     fclose(f);
     return buf;
 }

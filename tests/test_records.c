@@ -19,7 +19,7 @@ static int setup(void **st)
 {
     (void)st;
     dh_diag d;
-    model = dh_load_buffer("r3.dh", ROBOT, sizeof ROBOT - 1, &d, NULL, 0);
+    model = dh_load_buffer("r3.dh", ROBOT, sizeof ROBOT - 1, &d);
     if (!model) print_error("%d:%d: %s\n", d.line, d.col, d.msg);
     return model ? 0 : -1;
 }
