@@ -70,47 +70,59 @@ void dhs_warn(spec *s, int line, int col, const char *fmt, ...)
 
 /* ---- names: open addressing on FNV-1a ---- */
 
-static size_t name_hash(const char *n)
+/* FNV-1a, then mixed so that the low bits (the slot) depend on every byte */
+static unsigned name_hash(const char *n)
 {
     uint64_t h = 14695981039346656037ull;
     for (; *n; n++) h = (h ^ (unsigned char)*n) * 1099511628211ull;
-    return (size_t)h;
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 32;
+    return (unsigned)h;
 }
 
 #define NAME_AT(base, stride, i) ((const char *)(base) + (size_t)(i) * (stride))
 
-int dhs_names_find(const dhs_names *t, const void *base, size_t stride, const char *name)
+/* the slot holding name (hash h), or the empty one where it would go */
+static dhs_slot *names_probe(const dhs_names *t, const void *base, size_t stride, const char *name, unsigned h)
 {
-    if (!t->cap) return -1;
-    for (size_t k = name_hash(name) & (t->cap - 1);; k = (k + 1) & (t->cap - 1)) {
-        int i = t->slot[k] - 1;
-        if (i < 0) return -1;
-        if (strcmp(NAME_AT(base, stride, i), name) == 0) return i;
+    for (size_t k = h & (t->cap - 1);; k = (k + 1) & (t->cap - 1)) {
+        dhs_slot *sl = &t->slot[k];
+        if (!sl->i || (sl->hash == h && strcmp(NAME_AT(base, stride, sl->i - 1), name) == 0)) return sl;
     }
 }
 
-static void names_put(int *slot, size_t cap, const void *base, size_t stride, int i)
+int dhs_names_find(const dhs_names *t, const void *base, size_t stride, const char *name)
 {
-    size_t k = name_hash(NAME_AT(base, stride, i)) & (cap - 1);
-    while (slot[k]) k = (k + 1) & (cap - 1);
-    slot[k] = i + 1;
+    return t->cap ? names_probe(t, base, stride, name, name_hash(name))->i - 1 : -1;
+}
+
+static void names_put(dhs_slot *slot, size_t cap, unsigned h, int i)
+{
+    size_t k = h & (cap - 1);
+    while (slot[k].i) k = (k + 1) & (cap - 1);
+    slot[k] = (dhs_slot){ h, i + 1 };
 }
 
 int dhs_names_add(dhs_names *t, const void *base, size_t stride, int i)
 {
     if (2 * (t->n + 1) > t->cap) {
         size_t nc = t->cap ? 2 * t->cap : 64;
-        int *ns = calloc(nc, sizeof *ns);
+        dhs_slot *ns = calloc(nc, sizeof *ns);
         if (!ns) return -1;
         for (size_t k = 0; k < t->cap; k++)
-            if (t->slot[k]) names_put(ns, nc, base, stride, t->slot[k] - 1);
+            if (t->slot[k].i) names_put(ns, nc, t->slot[k].hash, t->slot[k].i - 1);
         free(t->slot);
         t->slot = ns;
         t->cap = nc;
     }
-    names_put(t->slot, t->cap, base, stride, i);
+    const char *name = NAME_AT(base, stride, i);
+    unsigned h = name_hash(name);
+    dhs_slot *sl = names_probe(t, base, stride, name, h);
+    if (sl->i) return sl->i - 1;
+    *sl = (dhs_slot){ h, i + 1 };
     t->n++;
-    return 0;
+    return i;
 }
 
 /* grow a spec array by one element; returns the new element zeroed, or NULL */
@@ -583,6 +595,7 @@ static int d_param(spec *s, const dline *d)
     if (new_name(s, d, name, "be a param")) return -1;
     if (dhs_names_find(&s->param_names, s->param, sizeof *s->param, name) >= 0)
         return fail(s, line, f[0].col, "duplicate param '%s'", name);
+    /* valued before it is named: the value may not use the param itself */
     field v;
     if (parse_const(s, line, &f[1], &v)) return -1;
     dhs_param *p = push((void **)&s->param, &s->nparam, &s->capparam, sizeof *p);
@@ -590,7 +603,7 @@ static int d_param(spec *s, const dline *d)
     snprintf(p->name, sizeof p->name, "%s", name);
     p->v = v.v.c;
     p->pi = v.v.pi;
-    if (dhs_names_add(&s->param_names, s->param, sizeof *s->param, s->nparam - 1)) return fail(s, line, 1, "out of memory");
+    if (dhs_names_add(&s->param_names, s->param, sizeof *s->param, s->nparam - 1) < 0) return fail(s, line, 1, "out of memory");
     return 0;
 }
 
@@ -680,16 +693,15 @@ static int d_config(spec *s, const dline *d)
     const slice *f = d->f;
     char name[DH_NAME_MAX];
     if (new_name(s, d, name, "name a configuration")) return -1;
-    int dup = dhs_names_find(&s->config_names, s->config, sizeof *s->config, name);
-    if (dup >= 0) return fail(s, line, f[0].col, "duplicate config '%s' (first at line %d)", name, s->config[dup].line);
     dhs_config *c = push((void **)&s->config, &s->nconfig, &s->capconfig, sizeof *c);
     if (!c) return fail(s, line, 1, "out of memory");
     snprintf(c->name, sizeof c->name, "%s", name);
     c->line = line; c->col = f[0].col;
     c->nv = d->n - 1;
     c->first = s->ncval;
-    if (dhs_names_add(&s->config_names, s->config, sizeof *s->config, s->nconfig - 1))
-        return fail(s, line, 1, "out of memory");
+    int dup = dhs_names_add(&s->config_names, s->config, sizeof *s->config, s->nconfig - 1);
+    if (dup < 0) return fail(s, line, 1, "out of memory");
+    if (dup != s->nconfig - 1) return fail(s, line, f[0].col, "duplicate config '%s' (first at line %d)", name, s->config[dup].line);
     for (int i = 0; i < c->nv; i++) {
         field v;
         if (parse_const(s, line, &f[i + 1], &v)) return -1;

@@ -33,9 +33,10 @@ typedef struct { char name[DH_NAME_MAX]; int nv, first; int line, col; } dhs_con
 typedef struct { int q; int set[5]; dhs_field v[5]; int line, col; } dhs_drive;  /* jm g b tc+ tc- */
 typedef struct { char name[DH_NAME_MAX]; double v; int pi; } dhs_param;
 
-/* names -> index into an array of structs whose first member is the name; open addressing,
- * grown at half load, allocated per load */
-typedef struct { int *slot; size_t cap, n; } dhs_names;
+/* names -> index into an array of structs whose first member is the name; open addressing
+ * (a slot: the name's hash and index + 1, 0 when empty), grown at half load, per load */
+typedef struct { unsigned hash; int i; } dhs_slot;
+typedef struct { dhs_slot *slot; size_t cap, n; } dhs_names;
 
 enum { DHS_FORMAT, DHS_ROBOT, DHS_CONV, DHS_ANGLES, DHS_GRAVITY, DHS_BASE, DHS_TOOL, DHS_TASK, DHS_NONCE };
 
@@ -80,7 +81,8 @@ void dhs_warn(dhs_spec *s, int line, int col, const char *fmt, ...)
 
 /* index of name in names (base: the array, stride: its element size), or -1 */
 int dhs_names_find(const dhs_names *t, const void *base, size_t stride, const char *name);
-/* add index i (whose name is at base + i * stride); -1 when out of memory.  allocates. */
+/* add index i (whose name is at base + i * stride) unless its name is there: returns i when
+ * added, the index holding the name when not, -1 when out of memory.  allocates. */
 int dhs_names_add(dhs_names *t, const void *base, size_t stride, int i);
 
 /* check the spec and lay out the model (model.c); NULL with the diagnostic filled.  allocates. */

@@ -152,6 +152,18 @@ file | tests/bad/drive_q_bad.dh | 3 | @:7:7: drive for q3, but the robot has 2 c
 # robot files that load with a warning
 file | tests/bad/triangle_warn_bad.dh | 0 | @:7:16: warning: inertia of link 1 breaks the triangle inequality (principal moments 1 1 5)
 file | tests/bad/config_limit_warn_bad.dh | 0 | @:8:12: warning: config 'out': q1 is outside its limits
+# robot files: fields as split, glued numbers, planar bodies, values in the other angle unit
+file | tests/bad/unary_space_bad.dh | 3 | @:6:20: link D A ALPHA THETA: expected 4 fields, got 3: '0 - 0.425' '0' 'q2' (if '-' is a sign, write it without a space: '-0.425')
+file | tests/bad/glued_q_bad.dh | 3 | @:6:12: bad number '2q2': write 2*q2 for a product
+file | tests/bad/planar_fields_bad.dh | 3 | @:7:23: body LINK planar MASS CX CY IZZ: expected 6 fields, got 5: '1' 'planar' '2' '-0.5' '0'
+file | tests/bad/planar_inertia_bad.dh | 3 | @:7:24: inertia tensor is not positive semi-definite (smallest eigenvalue -0.1)
+file | robots/planar2.dh | 0 |
+file | robots/planar2-remote.dh | 0 |
+file | robots/fivebar.dh | 0 |
+file | robots/fivebar-decoupled.dh | 0 |
+file | tests/bad/rad_alpha_warn_bad.dh | 0 | @:4:10: warning: alpha 90 is 90 rad: this file's angles are radians; did you mean 'angles deg'? (90 degrees is pi/2 in rad)\n@:5:12: warning: theta offset 180 is 180 rad: this file's angles are radians; did you mean 'angles deg'? (180 degrees is pi in rad)
+file | tests/bad/rad_limit_warn_bad.dh | 0 | @:7:10: warning: limits of revolute q1 [-170, 170] go beyond 2*pi: this file's angles are radians; did you mean 'angles deg'?
+file | tests/bad/deg_pi_warn_bad.dh | 0 | @:6:10: warning: alpha uses pi, but this file's angles are degrees: it is 1.5708 degrees here; write 90 (degrees), or use 'angles rad'\n@:9:13: warning: this angle uses pi, but this file's angles are degrees: it is 0.785398 degrees here; write 45 (degrees), or use 'angles rad'
 # records (robot tests/bad/good_limits.dh: q1 in [-90, 90] deg, q2 in [-150, 150] deg)
 rec | tests/bad/few_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:4: expected 2 values, got 1
 rec | tests/bad/many_bad.txt | fk tests/bad/good_limits.dh | 1 | <stdin>:2: expected 2 values, got 3
@@ -320,7 +332,7 @@ done
 # command-line values longer than any fixed buffer are one record, read whole: the same
 # output as the same values on stdin (they were cut at 4 KiB, and read past the buffer)
 py "
-print('format 1\nrobot long\nconvention standard')
+print('format 1\nrobot long\nconvention standard\nangles deg')
 for i in range(1, 129): print('link 0 0.01 %d q%d' % (90 * (i % 2), i))" > "$T/n128.dh"
 vals=$(py "print(' '.join('%.30f' % (0.001 * i) for i in range(1, 129)))")
 # shellcheck disable=SC2086
@@ -330,5 +342,17 @@ echo "$vals" | "$D" fk "$T/n128.dh" -f plain >"$T/want" 2>&1
 if [ "$rc" = 0 ] && [ ${#vals} -gt 4096 ] && cmp -s "$T/out" "$T/want" && ! [ -s "$T/err" ]; then
     ok "fk with ${#vals} bytes of values on the command line: the same as on stdin"
 else not_ok "fk with ${#vals} bytes of values on the command line" "status $rc, $(head -c 200 "$T/err")"; fi
+
+# info prints every warning: more than 4 KiB of them, none cut or lost (they were cut at 4 KiB)
+py "
+print('format 1\nrobot warns\nconvention standard\nangles deg\nlink 0 1 0 q1\nlimit q1 -10 10')
+for i in range(300): print('config out%d %d' % (i, 20 + i))" > "$T/warn300.dh"
+"$D" info "$T/warn300.dh" >"$T/out" 2>"$T/err"
+rc=$?
+w=$(grep -c ": warning: config 'out[0-9]*': q1 is outside its limits\$" "$T/err")
+if [ "$rc" = 0 ] && [ "$w" = 300 ] && [ "$(wc -c <"$T/err")" -gt 4096 ] && [ "$(wc -l <"$T/err")" = 300 ] &&
+   tail -n 1 "$T/err" | grep -q "^$T/warn300.dh:306:15: warning: config 'out299'"; then
+    ok "info with $(wc -c <"$T/err") bytes of warnings: all 300 printed whole"
+else not_ok "info with 300 warnings" "status $rc, $w warnings, last: $(tail -n 1 "$T/err")"; fi
 
 echo "1..$n"
