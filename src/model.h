@@ -3,8 +3,8 @@
  * naming (written once, used everywhere; a function's prefix says what it touches):
  *   dh_    the model, its workspaces (dh_kin, dh_dyn, dh_ik, dh_rank) and the program's
  *          own modules (records, output): dh_fk(m, q, k) reads m, writes only k
- *   dhu_   pure math on small arrays (frames, rotations, quaternions): no model
- *   dhd_   numeric derivatives of a dh_ function (dhd_mass: dD/dq of dh_mass)
+ *   dhu_   pure math on small arrays (frames, rotations, quaternions, the RNG): no model
+ *   dhd_   derivatives of a dh_ function (dhd_mass: dD/dq of dh_mass)
  *   dhe_   the Eigen shim (la.h): dense linear algebra, no model
  *   dhl_   LCM messaging (lcmio.h)
  *   dhio_  number text: locale-free parsing and shortest round-trip formatting (numio.h)
