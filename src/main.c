@@ -110,7 +110,7 @@ static void print_info_text(const dh_model *m, FILE *f)
     fprintf(f, "dynamics    %s\n", m->has_dynamics ? (m->has_drive_data ? "bodies and drives" : "bodies") : "none");
     fprintf(f, "\n%-5s %-6s %-9s %-16s %-12s %-10s %-16s\n", "link", "chain", "type", "d", "a", "alpha", "theta");
     for (int i = 0; i < m->nlink; i++) {
-        char d[128], th[128], a[40], al[40];
+        char d[512], th[512], a[40], al[40];   /* 8 terms of up to 40 chars and a constant */
         link_expr(m, i, m->link_d0[i], 1, d, sizeof d);
         link_expr(m, i, m->link_theta0[i], u, th, sizeof th);
         if (m->link_type[i] != DH_PRISMATIC) { fmt_num(m->link_d0[i], d); }

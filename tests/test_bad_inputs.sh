@@ -355,4 +355,14 @@ if [ "$rc" = 0 ] && [ "$w" = 300 ] && [ "$(wc -c <"$T/err")" -gt 4096 ] && [ "$(
     ok "info with $(wc -c <"$T/err") bytes of warnings: all 300 printed whole"
 else not_ok "info with 300 warnings" "status $rc, $w warnings, last: $(tail -n 1 "$T/err")"; fi
 
+# info prints a joint expression whole (it was cut at 127 characters)
+py "
+print('format 1\nrobot long\nconvention standard\nangles deg')
+for i in range(1, 9): print('link 0 0.1 0 q%d' % i)
+print('link 0 0.1 0 ' + ' + '.join('-0.12345678901234567*q%d' % i for i in range(1, 9)) + ' + 1.2345678901234567')" > "$T/longexpr.dh"
+want='-0.12345678901234566*q1 - 0.12345678901234566*q2 - 0.12345678901234566*q3 - 0.12345678901234566*q4 - 0.12345678901234566*q5 - 0.12345678901234566*q6 - 0.12345678901234566*q7 - 0.12345678901234566*q8 + 1.2345678901234567'
+"$D" info "$T/longexpr.dh" >"$T/out" 2>"$T/err"
+if awk -v w=" $want" '$1 == 9 && substr($0, length($0) - length(w) + 1) == w { f = 1 } END { exit !f }' "$T/out"; then ok "info prints a ${#want}-character joint expression whole"
+else not_ok "info cuts a long joint expression" "$(grep '^9 ' "$T/out")"; fi
+
 echo "1..$n"
