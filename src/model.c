@@ -387,6 +387,8 @@ dh_model *dhs_compile(spec *s)
     p.u = s->angles_deg ? M_PI / 180 : 1;
     check_units(s, &p);
     check_config_limits(s, &p);
+    /* a warning that could not be kept fails the load: none is dropped silently */
+    if (s->warn_oom) { fail(s, 1, 1, "out of memory"); return NULL; }
     dh_model *m = layout(s, &p);
     if (m) fill(s, &p, m);
     return m;

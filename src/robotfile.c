@@ -61,8 +61,7 @@ void dhs_warn(spec *s, int line, int col, const char *fmt, ...)
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     int len = snprintf(NULL, 0, "%s:%d:%d: warning: %s\n", s->file, line, col, msg);
-    /* out of memory loses the warning, not the model */
-    if (len < 0 || reserve(&s->warnings, s->nwarn, &s->capwarn, (size_t)len)) return;
+    if (len < 0 || reserve(&s->warnings, s->nwarn, &s->capwarn, (size_t)len)) { s->warn_oom = 1; return; }
     snprintf(s->warnings + s->nwarn, (size_t)len + 1, "%s:%d:%d: warning: %s\n", s->file, line, col, msg);
     s->nwarn += (size_t)len;
     s->nwarning++;
@@ -448,7 +447,14 @@ static int want_fields(spec *s, const dline *d, int lo, int hi, const char *what
 {
     const slice *f = d->f;
     int n = d->n;
-    if (n > hi) return fail(s, d->line, f[hi].col, "%s: unexpected field '%.*s'", what, f[hi].len, f[hi].s);
+    if (n > hi) {
+        /* "2 q1": a number and a name apart were meant as a product */
+        const slice *p = hi > 0 ? &f[hi - 1] : NULL;
+        if (p && is_name_start((unsigned char)f[hi].s[0]) && p->s[p->len - 1] >= '0' && p->s[p->len - 1] <= '9' && p->len <= 24 && f[hi].len <= 24)
+            return fail(s, d->line, f[hi].col, "%s: unexpected field '%.*s' (for a product write %.*s*%.*s)", what,
+                        f[hi].len, f[hi].s, p->len, p->s, f[hi].len, f[hi].s);
+        return fail(s, d->line, f[hi].col, "%s: unexpected field '%.*s'", what, f[hi].len, f[hi].s);
+    }
     if (n >= lo) return 0;
     char got[200] = "", hint[80] = "";
     size_t used = 0;

@@ -44,7 +44,7 @@ typedef struct {
     const char *file;
     dh_diag *diag;
     char *warnings; size_t nwarn, capwarn;   /* warnings so far, one a line */
-    int nwarning;
+    int nwarning, warn_oom;                  /* warn_oom: one was lost, so the load fails */
 
     int seen_line[DHS_NONCE];  /* line of the once-only directives, 0 = unseen */
     int ndirective;            /* directives so far ('format' must come first) */

@@ -155,6 +155,7 @@ file | tests/bad/config_limit_warn_bad.dh | 0 | @:8:12: warning: config 'out': q
 # robot files: fields as split, glued numbers, planar bodies, values in the other angle unit
 file | tests/bad/unary_space_bad.dh | 3 | @:6:20: link D A ALPHA THETA: expected 4 fields, got 3: '0 - 0.425' '0' 'q2' (if '-' is a sign, write it without a space: '-0.425')
 file | tests/bad/glued_q_bad.dh | 3 | @:6:12: bad number '2q2': write 2*q2 for a product
+file | tests/bad/spaced_product_bad.dh | 3 | @:6:14: link D A ALPHA THETA: unexpected field 'q2' (for a product write 2*q2)
 file | tests/bad/planar_fields_bad.dh | 3 | @:7:23: body LINK planar MASS CX CY IZZ: expected 6 fields, got 5: '1' 'planar' '2' '-0.5' '0'
 file | tests/bad/planar_inertia_bad.dh | 3 | @:7:24: inertia tensor is not positive semi-definite (smallest eigenvalue -0.1)
 file | robots/planar2.dh | 0 |
