@@ -333,7 +333,7 @@ done
 # command-line values longer than any fixed buffer are one record, read whole: the same
 # output as the same values on stdin (they were cut at 4 KiB, and read past the buffer)
 py "
-print('format 1\nrobot long\nconvention standard\nangles deg')
+print('format 1\nrobot long\nconvention standard')
 for i in range(1, 129): print('link 0 0.01 %d q%d' % (90 * (i % 2), i))" > "$T/n128.dh"
 vals=$(py "print(' '.join('%.30f' % (0.001 * i) for i in range(1, 129)))")
 # shellcheck disable=SC2086
