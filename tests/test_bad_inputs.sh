@@ -152,6 +152,19 @@ file | tests/bad/drive_q_bad.dh | 3 | @:7:7: drive for q3, but the robot has 2 c
 # robot files that load with a warning
 file | tests/warn/triangle.dh | 0 | @:7:16: warning: inertia of link 1 breaks the triangle inequality (principal moments 1 1 5)
 file | tests/warn/config_limit.dh | 0 | @:8:12: warning: config 'out': q1 is outside its limits
+# robot files: fields as split, glued numbers, planar bodies, values in the other angle unit
+file | tests/bad/unary_space_bad.dh | 3 | @:6:20: link D A ALPHA THETA: expected 4 fields, got 3: '0 - 0.425' '0' 'q2' (if '-' is a sign, write it without a space: '-0.425')
+file | tests/bad/glued_q_bad.dh | 3 | @:6:12: bad number '2q2': write 2*q2 for a product
+file | tests/bad/spaced_product_bad.dh | 3 | @:6:14: link D A ALPHA THETA: unexpected field 'q2' (for a product write 2*q2)
+file | tests/bad/planar_fields_bad.dh | 3 | @:7:23: body LINK planar MASS CX CY IZZ: expected 6 fields, got 5: '1' 'planar' '2' '-0.5' '0'
+file | tests/bad/planar_inertia_bad.dh | 3 | @:7:24: inertia tensor is not positive semi-definite (smallest eigenvalue -0.1)
+file | robots/planar2.dh | 0 |
+file | robots/planar2-remote.dh | 0 |
+file | robots/fivebar.dh | 0 |
+file | robots/fivebar-decoupled.dh | 0 |
+file | tests/warn/rad_alpha.dh | 0 | @:4:10: warning: alpha 90 is 90 rad: this file's angles are radians; did you mean 'angles deg'? (90 degrees is pi/2 in rad)\n@:5:12: warning: theta offset 180 is 180 rad: this file's angles are radians; did you mean 'angles deg'? (180 degrees is pi in rad)
+file | tests/warn/rad_limit.dh | 0 | @:7:10: warning: limits of revolute q1 [-170, 170] go beyond 2*pi: this file's angles are radians; did you mean 'angles deg'?
+file | tests/warn/deg_pi.dh | 0 | @:6:10: warning: alpha uses pi, but this file's angles are degrees: it is 1.5708 degrees here; write 90 (degrees), or use 'angles rad'\n@:9:13: warning: this angle uses pi, but this file's angles are degrees: it is 0.785398 degrees here; write 45 (degrees), or use 'angles rad'
 # records (robot tests/good/limits.dh: q1 in [-90, 90] deg, q2 in [-150, 150] deg)
 rec | tests/bad/few_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:4: expected 2 values, got 1
 rec | tests/bad/many_bad.txt | fk tests/good/limits.dh | 1 | <stdin>:2: expected 2 values, got 3
@@ -217,13 +230,13 @@ cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for mor
 cmd | - | solve tests/good/limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
 # the verb table: which options apply where (issue 10 item 2), run-verb errors by value (issue 17 F6)
-cmd | - | ik tests/bad/good_limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
-cmd | - | info tests/bad/good_limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
-cmd | - | ik tests/bad/good_limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/bad/good_limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
-cmd | - | dyn tests/bad/good_limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
+cmd | - | ik tests/good/limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
+cmd | - | info tests/good/limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
+cmd | - | ik tests/good/limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
+cmd | - | dyn tests/good/limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
-cmd | - | sim tests/bad/good_limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
+cmd | - | sim tests/good/limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
 EOF
 }
 
@@ -338,5 +351,27 @@ echo "$vals" | "$D" fk "$T/n128.dh" -f plain >"$T/want" 2>&1
 if [ "$rc" = 0 ] && [ ${#vals} -gt 4096 ] && cmp -s "$T/out" "$T/want" && ! [ -s "$T/err" ]; then
     ok "fk with ${#vals} bytes of values on the command line: the same as on stdin"
 else not_ok "fk with ${#vals} bytes of values on the command line" "status $rc, $(head -c 200 "$T/err")"; fi
+
+# info prints every warning: more than 4 KiB of them, none cut or lost (they were cut at 4 KiB)
+py "
+print('format 1\nrobot warns\nconvention standard\nangles deg\nlink 0 1 0 q1\nlimit q1 -10 10')
+for i in range(300): print('config out%d %d' % (i, 20 + i))" > "$T/warn300.dh"
+"$D" info "$T/warn300.dh" >"$T/out" 2>"$T/err"
+rc=$?
+w=$(grep -c ": warning: config 'out[0-9]*': q1 is outside its limits\$" "$T/err")
+if [ "$rc" = 0 ] && [ "$w" = 300 ] && [ "$(wc -c <"$T/err")" -gt 4096 ] && [ "$(wc -l <"$T/err")" = 300 ] &&
+   tail -n 1 "$T/err" | grep -q "^$T/warn300.dh:306:15: warning: config 'out299'"; then
+    ok "info with $(wc -c <"$T/err") bytes of warnings: all 300 printed whole"
+else not_ok "info with 300 warnings" "status $rc, $w warnings, last: $(tail -n 1 "$T/err")"; fi
+
+# info prints a joint expression whole (it was cut at 127 characters)
+py "
+print('format 1\nrobot long\nconvention standard\nangles deg')
+for i in range(1, 9): print('link 0 0.1 0 q%d' % i)
+print('link 0 0.1 0 ' + ' + '.join('-0.12345678901234567*q%d' % i for i in range(1, 9)) + ' + 1.2345678901234567')" > "$T/longexpr.dh"
+want='-0.12345678901234566*q1 - 0.12345678901234566*q2 - 0.12345678901234566*q3 - 0.12345678901234566*q4 - 0.12345678901234566*q5 - 0.12345678901234566*q6 - 0.12345678901234566*q7 - 0.12345678901234566*q8 + 1.2345678901234567'
+"$D" info "$T/longexpr.dh" >"$T/out" 2>"$T/err"
+if awk -v w=" $want" '$1 == 9 && substr($0, length($0) - length(w) + 1) == w { f = 1 } END { exit !f }' "$T/out"; then ok "info prints a ${#want}-character joint expression whole"
+else not_ok "info cuts a long joint expression" "$(grep '^9 ' "$T/out")"; fi
 
 echo "1..$n"
