@@ -63,6 +63,10 @@ _dhsolve()
         --limits) choices="warn error ignore" ;;
         --task) choices="x,y x,y,z x,y,z,rx,ry,rz" ;;
         --torque) choices="-" ;;
+        --rot) choices="rpy zyz quat axis" ;;
+        --analytic) choices="rpy zyz" ;;
+        --view) choices="iso front side top all" ;;
+        --size) return 0 ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
             --steps | --every | --rate | --count | --channel | --listen | --lcm)
             return 0 ;;

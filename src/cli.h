@@ -47,6 +47,10 @@ typedef struct {
     const char *listen;     /* serve: joint states (NULL: DHSOLVE_STATE) */
     double rate;            /* messages/s, 0 unpaced */
     long count;             /* serve: stop after this many requests (0: never) */
+    /* fk --rot --links, jac --analytic (verbs_pose.c), draw (verbs_draw.c) */
+    int rot, links, analytic;   /* enum dh_rot (0: none); A_i; enum dh_rot (0: none) */
+    int view, html;             /* draw: enum dh_view; an HTML page of the records */
+    const char *size;           /* draw: "W" or "WxH" pixels */
     char **values;
     int nvalues;
 } options;
@@ -82,6 +86,9 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
+    OPT_ROT = 1 << 15,          /* --rot --links (fk) */
+    OPT_ANALYTIC = 1 << 16,     /* --analytic (jac) */
+    OPT_DRAW = 1 << 17,         /* --view --size --html (draw) */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -109,6 +116,7 @@ typedef struct {
 struct dh_ws_dyn;           /* verbs_dyn.c */
 struct dh_ws_ik;            /* verbs_ik.c */
 struct dh_ws_scan;          /* verbs_scan.c */
+struct dh_ws_pose;          /* verbs_pose.c */
 
 struct ctx {
     const dh_model *m;
@@ -123,6 +131,7 @@ struct ctx {
     struct dh_ws_dyn *dyn;
     struct dh_ws_ik *ik;
     struct dh_ws_scan *scan;
+    struct dh_ws_pose *pose;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -150,5 +159,11 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+
+/* fk --rot --links and jac --analytic (verbs_pose.c): the setup of fk and jac, and the
+ * items each adds after its own (-1 with ctx.err for a failed record) */
+int pose_setup(ctx *c);
+int pose_fk_items(ctx *c, dh_item *it);
+int pose_jac_items(ctx *c, dh_item *it);
 
 #endif

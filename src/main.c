@@ -119,6 +119,9 @@ static int help(void)
          "      --quiet        with --lcm: nothing on stdout\n"
          "      --listen CH    serve: the joint-state channel (default DHSOLVE_STATE)\n"
          "      --count N      serve: stop after N requests\n"
+         "      --rot FORM     fk: the tool's orientation as rpy, zyz, quat (w x y z) or axis\n"
+         "      --links        fk: each link transform A_i\n"
+         "      --analytic A   jac: the analytic Jacobian Ja for rpy or zyz angles\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -193,6 +196,11 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--rot", NULL, K_CHOICE, F(rot), OPT_ROT, "none|rpy|zyz|quat|axis",
+      "--rot must be rpy, zyz, quat or axis, not '%s'", 0, 0, NULL },
+    { "--links", NULL, K_FLAG, F(links), OPT_ROT, NULL, NULL, 0, 0, NULL },
+    { "--analytic", NULL, K_CHOICE, F(analytic), OPT_ANALYTIC, "none|rpy|zyz",
+      "--analytic must be rpy or zyz, not '%s'", 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

@@ -15,7 +15,7 @@ static int eval_fk(ctx *c, const double *q, dh_item *it)
     double *T = c->T + 16 * c->m->nlink;
     dhu_frame_to44(&c->k->tool, T);
     it[n++] = (dh_item){ .key = "T", .kind = DH_ITEM_MATRIX, .rows = 4, .cols = 4, .v = T };
-    return n;
+    return n + pose_fk_items(c, it + n);
 }
 
 static int eval_jac(ctx *c, const double *q, dh_item *it)
@@ -23,7 +23,8 @@ static int eval_jac(ctx *c, const double *q, dh_item *it)
     dh_fk(c->m, q, c->k);
     dh_jac_tool(c->m, c->k, c->o->tool_axes, c->J);
     it[0] = (dh_item){ .key = "J", .kind = DH_ITEM_MATRIX, .rows = 6, .cols = c->m->nq, .v = c->J };
-    return 1;
+    int a = pose_jac_items(c, it + 1);
+    return a < 0 ? -1 : 1 + a;
 }
 
 static int eval_rank(ctx *c, const double *q, dh_item *it)
@@ -57,12 +58,12 @@ static int eval_rank(ctx *c, const double *q, dh_item *it)
     return n;
 }
 
-const verb verb_fk = { .name = "fk", .groups = 1, .eval = eval_fk,
-    .summary = "tool pose T (4x4); --all adds every link frame",
-    .opts = OPT_VALUES | OPT_ALL | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_POSE };
-const verb verb_jac = { .name = "jac", .groups = 1, .eval = eval_jac,
-    .summary = "geometric Jacobian (6 x n) at the tool origin",
-    .opts = OPT_VALUES | OPT_FRAME | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_JACOBIAN };
+const verb verb_fk = { .name = "fk", .groups = 1, .eval = eval_fk, .setup = pose_setup,
+    .summary = "tool pose T (4x4); --all adds every link frame, --rot the angles, --links the A_i",
+    .opts = OPT_VALUES | OPT_ALL | OPT_ROT | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_POSE };
+const verb verb_jac = { .name = "jac", .groups = 1, .eval = eval_jac, .setup = pose_setup,
+    .summary = "geometric Jacobian (6 x n) at the tool origin; --analytic adds Ja",
+    .opts = OPT_VALUES | OPT_FRAME | OPT_ANALYTIC | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" }, .lcm_type = DHL_JACOBIAN };
 const verb verb_rank = { .name = "rank", .groups = 1, .eval = eval_rank,
     .summary = "singular values, rank, manipulability, lost directions, null motions",
     .opts = OPT_VALUES | OPT_FRAME | OPT_TASK | OPT_TOL | OPT_LCM | OPT_ECHO, .deg_groups = 1, .in = { "q" },

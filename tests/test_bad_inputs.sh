@@ -216,6 +216,13 @@ cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more informatio
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
 cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+# fk --rot --links, jac --analytic (issue 15)
+cmd | - | fk tests/bad/good_limits.dh 0 0 --rot euler | 2 | dhsolve: --rot must be rpy, zyz, quat or axis, not 'euler'\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --rot rpy | 2 | dhsolve: --rot applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --links | 2 | dhsolve: --links applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --analytic quat | 2 | dhsolve: --analytic must be rpy or zyz, not 'quat'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --analytic rpy | 2 | dhsolve: --analytic applies to jac only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --analytic zyz | 1 | command line: the analytic Jacobian (zyz) is singular here: sin(b) = 0 (b = 0 or 180 deg)
 EOF
 }
 
