@@ -56,6 +56,8 @@ DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev li
             python3-venv iproute2 clang valgrind parallel man-db groff-base jq
 # tests/test_lcm_netns.sh: the udpm self-test failure check needs a firewall rule
 DEB_PKGS += nftables
+# tests/test_draw.py: draw --html in headless Chromium (its checks SKIP without it)
+DEB_PKGS += chromium
 
 .PHONY: all deps pydeps test check demo install uninstall clean
 all: $(BIN)

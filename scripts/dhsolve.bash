@@ -22,7 +22,7 @@ _dhsolve_help()
         help=$("$bin" --help 2>/dev/null)
         _dhsolve_cache_verbs=$(printf '%s\n' "$help" | awk '/^verbs:/ { v = 1; next } /^$/ { v = 0 } v && /^  [a-z]/ { print $1 }')
         _dhsolve_cache_opts=$(printf '%s\n' "$help" | grep -o -- '--[a-z][a-z-]*' | sort -u)
-        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve"
+        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve draw"
         _dhsolve_cache_bin=$bin
     fi
 }

@@ -159,6 +159,7 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+extern const verb verb_draw;
 
 /* fk --rot --links and jac --analytic (verbs_pose.c): the setup of fk and jac, and the
  * items each adds after its own (-1 with ctx.err for a failed record) */

@@ -65,6 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
+    &verb_draw,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -122,12 +123,16 @@ static int help(void)
          "      --rot FORM     fk: the tool's orientation as rpy, zyz, quat (w x y z) or axis\n"
          "      --links        fk: each link transform A_i\n"
          "      --analytic A   jac: the analytic Jacobian Ja for rpy or zyz angles\n"
+         "      --view V       draw: iso (default), front, side, top or all (four panels)\n"
+         "      --size WxH     draw: picture size in pixels (default 640x480, all 1000x760)\n"
+         "      --html         draw: one html page that plays the records on stdin\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
          "128+N stopped by signal N (130 SIGINT, 143 SIGTERM).\n"
          "See dhsolve(1) and dhsolve(5).");
-    return fflush(stdout);
+    /* a help longer than stdio's buffer met a failed write before the flush */
+    return fflush(stdout) || ferror(stdout);
 }
 
 /* how an option's value is read into its field */
@@ -201,6 +206,10 @@ static const opt_spec opt_table[] = {
     { "--links", NULL, K_FLAG, F(links), OPT_ROT, NULL, NULL, 0, 0, NULL },
     { "--analytic", NULL, K_CHOICE, F(analytic), OPT_ANALYTIC, "none|rpy|zyz",
       "--analytic must be rpy or zyz, not '%s'", 0, 0, NULL },
+    { "--view", NULL, K_CHOICE, F(view), OPT_DRAW, "iso|front|side|top|all",
+      "--view must be iso, front, side, top or all, not '%s'", 0, 0, NULL },
+    { "--size", NULL, K_STRING, F(size), OPT_DRAW, NULL, NULL, 0, 0, NULL },
+    { "--html", NULL, K_FLAG, F(html), OPT_DRAW, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

@@ -223,6 +223,12 @@ cmd | - | jac tests/bad/good_limits.dh 0 0 --links | 2 | dhsolve: --links applie
 cmd | - | jac tests/bad/good_limits.dh 0 0 --analytic quat | 2 | dhsolve: --analytic must be rpy or zyz, not 'quat'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --analytic rpy | 2 | dhsolve: --analytic applies to jac only\nTry 'dhsolve --help' for more information.
 cmd | - | jac tests/bad/good_limits.dh 0 0 --analytic zyz | 1 | command line: the analytic Jacobian (zyz) is singular here: sin(b) = 0 (b = 0 or 180 deg)
+# draw (issue 15)
+cmd | - | draw tests/bad/good_limits.dh 0 0 --view back | 2 | dhsolve: --view must be iso, front, side, top or all, not 'back'\nTry 'dhsolve --help' for more information.
+cmd | - | draw tests/bad/good_limits.dh 0 0 --size 12x | 2 | dhsolve: --size needs W or WxH in pixels (64 to 8192), not '12x'
+cmd | - | draw tests/bad/good_limits.dh 0 0 --size 100x100000 | 2 | dhsolve: --size needs W or WxH in pixels (64 to 8192), not '100x100000'
+cmd | - | fk tests/bad/good_limits.dh 0 0 --html | 2 | dhsolve: --html applies to draw only\nTry 'dhsolve --help' for more information.
+cmd | - | draw tests/bad/good_limits.dh 0 | 1 | command line: expected n = 2 values (q), 3n (q qd qdd), 2n+3 (sim's t q qd energy drift) or 3n+1 (t q qd qdd), got 1
 EOF
 }
 

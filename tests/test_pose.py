@@ -9,32 +9,13 @@ fk --all; Ja against a central difference of (position, angles) over q.  Fixed s
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
 import numpy as np
 
-DHSOLVE = os.environ.get('DHSOLVE', './dhsolve')
-n_tests = 0
-failed = 0
-
-
-def check(ok, desc, detail=''):
-    global n_tests, failed
-    n_tests += 1
-    print('%s %d - %s' % ('ok' if ok else 'not ok', n_tests, desc))
-    if not ok:
-        failed += 1
-        for line in str(detail).splitlines()[:12]:
-            print('#   ' + line)
-    sys.stdout.flush()
-
-
-def run(args, stdin=''):
-    p = subprocess.run([DHSOLVE] + args, input=stdin, capture_output=True, text=True)
-    return p.returncode, p.stdout, p.stderr
-
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dhtap import check, done, run  # noqa: E402
 
 def records(args, qs):
     rc, out, err = run(args + ['-f', 'json'], ''.join(' '.join(repr(float(x)) for x in q) + '\n' for q in qs))
@@ -42,21 +23,17 @@ def records(args, qs):
         raise RuntimeError('%s: status %d: %s' % (' '.join(args), rc, err))
     return [json.loads(line) for line in out.splitlines()]
 
-
 def Rx(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-
 
 def Ry(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
-
 def Rz(a):
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
 
 def quat_matrix(q):
     w, x, y, z = q
@@ -64,27 +41,13 @@ def quat_matrix(q):
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
                      [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
-
 def rodrigues(axis, th):
     k = np.array(axis)
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(th) * K + (1 - math.cos(th)) * K @ K
 
-
 rng = np.random.default_rng(15)
 ROBOTS = ['robots/ur5.dh', 'robots/puma560.dh', 'robots/stanford.dh', 'robots/panda.dh']
-
-
-def nq_of(robot):
-    rc, out, _ = run(['fk', robot, 'qz', '-f', 'json', '--links'])
-    return len(json.loads(out)['A']) if rc == 0 else None
-
-
-def random_q(robot, n, k):
-    rc, out, err = run(['info', robot, '-f', 'json'])
-    nq = json.loads(out)['n'] if rc == 0 and 'nq' in out else None
-    return rng.uniform(-math.pi, math.pi, size=(k, nq))
-
 
 # ---- the four forms rebuild R, within their ranges ----
 for robot in ROBOTS:
@@ -129,13 +92,11 @@ for robot in ROBOTS:
 # ---- singular cases: gimbal lock, b = 0 and pi, angle 0 and pi ----
 tmp = tempfile.mkdtemp()
 
-
 def robot_file(name, body):
     path = os.path.join(tmp, name + '.dh')
     with open(path, 'w') as f:
         f.write('format 1\nrobot %s\nconvention standard\nangles deg\n%s\n' % (name, body))
     return path
-
 
 lock_up = robot_file('lockup', 'link 0 0 0 q1\ntool t ry 90 rx 30')     # Rz(q1) Ry(90) Rx(30)
 lock_down = robot_file('lockdown', 'link 0 0 0 q1\ntool t ry -90')
@@ -181,13 +142,11 @@ def dh_std(d, a, alpha, theta):
     T[:3, 3] = [a * math.cos(theta), a * math.sin(theta), d]
     return T
 
-
 def dh_mod(d, a, alpha, theta):
     T = np.eye(4)
     T[:3, :3] = Rx(alpha) @ Rz(theta)
     T[:3, 3] = [a, -math.sin(alpha) * d, math.cos(alpha) * d]
     return T
-
 
 UR5 = [(0.089159, 0, 90), (0, -0.425, 0), (0, -0.39225, 0), (0.10915, 0, 90), (0.09465, 0, -90), (0.0823, 0, 0)]
 qs = rng.uniform(-math.pi, math.pi, size=(20, 6))
@@ -223,7 +182,6 @@ def pose_vec(robot, form, q):
     rc, out, err = run(['fk', robot, '--rot', form, '-f', 'json'] + [repr(float(x)) for x in q])
     r = json.loads(out)
     return np.concatenate([np.array(r['T'])[:3, 3], r[form]])
-
 
 for robot, form in [('robots/ur5.dh', 'rpy'), ('robots/ur5.dh', 'zyz'), ('robots/puma560.dh', 'rpy'),
                     ('robots/stanford.dh', 'zyz')]:
@@ -262,5 +220,4 @@ vals = [float(x) for x in out.split()]
 check(rc == 0 and len(vals) == 24 and vals[12:] == vals[:12],
       'jac --analytic rpy -f plain: J, then Ja (planar2: Ja = J, the yaw rate is wz)', out)
 
-print('1..%d' % n_tests)
-sys.exit(1 if failed else 0)
+done()
