@@ -139,6 +139,13 @@ static int parse_size(ctx *c, int *w, int *h)
     return 0;
 }
 
+static int finite_frames(const dh_model *m, const dh_kin *k)
+{
+    for (int i = 0; i < m->nlink; i++)
+        for (int j = 0; j < 3; j++) if (!isfinite(k->frame[i].p[j])) return 0;
+    return isfinite(k->tool.p[0]) && isfinite(k->tool.p[1]) && isfinite(k->tool.p[2]);
+}
+
 static void describe(const dh_model *m, const double *q, char *b, size_t size)
 {
     size_t k = (size_t)snprintf(b, size, "%s at q =", m->name);
@@ -202,6 +209,11 @@ static int run_draw(ctx *c)
     /* one fit over every record, so the arm keeps its scale through the motion */
     for (long i = 0; i < r.n; i++) {
         dh_fk(m, r.v + (size_t)i * (nq + 1) + 1, c->k);
+        if (!finite_frames(m, c->k)) {
+            snprintf(c->err, sizeof c->err, "record %ld: the frames are not finite: the robot's numbers overflow a double here", i + 1);
+            status = EXIT_RECORD;
+            goto done;
+        }
         dh_draw_scene(d, m, c->k);
     }
     dh_draw_fit(d);

@@ -116,6 +116,13 @@ rc, out, err = run(['draw', 'robots/ur5.dh'], 'home\nqz\n')
 check(rc == 2 and out == '' and 'an svg draws one, --html plays them' in err, 'two records without --html: exit 2', err)
 rc, out, err = run(['draw', 'robots/ur5.dh', '1', '2'])
 check(rc == 1 and out == '' and err.startswith('command line: expected n = 6 values (q)'), 'draw with 2 of 6 values: exit 1', err)
+tmpdir = tempfile.mkdtemp()
+slide = os.path.join(tmpdir, 'slide.dh')
+with open(slide, 'w') as f:
+    f.write('format 1\nrobot slide\nconvention standard\nlink q1 0 0 0\nlink q2 0 0 0\n')
+rc, out, err = run(['draw', slide, '1e308', '1e308'])
+check(rc == 1 and out == '' and 'record 1: the frames are not finite' in err, 'draw where the frames overflow: exit 1, no svg', err)
+shutil.rmtree(tmpdir, ignore_errors=True)
 rc, out, err = run(['draw', 'robots/ur5.dh', 'home', '--size', '10'])
 check(rc == 2 and '--size needs W or WxH' in err, '--size 10: exit 2', err)
 
