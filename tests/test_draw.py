@@ -116,6 +116,24 @@ rc, out, err = run(['draw', 'robots/ur5.dh'], 'home\nqz\n')
 check(rc == 2 and out == '' and 'an svg draws one, --html plays them' in err, 'two records without --html: exit 2', err)
 rc, out, err = run(['draw', 'robots/ur5.dh', '1', '2'])
 check(rc == 1 and out == '' and err.startswith('command line: expected n = 6 values (q)'), 'draw with 2 of 6 values: exit 1', err)
+# extreme but finite values (fixed seed): a well-formed picture every time, the origins inside it
+rng = np.random.default_rng(15)
+bad = []
+for robot, nq in (('robots/ppp.dh', 3), ('robots/ur5.dh', 6), ('robots/stanford.dh', 6), ('robots/fivebar.dh', 2)):
+    for _ in range(6):
+        q = [repr(float(x)) for x in rng.choice([0, 1e-300, -1e-300, 1e6, -1e6, 1e15, 3.0], size=nq)]
+        for view in ('iso', 'all'):
+            rc, out, err = run(['draw', robot, '--limits', 'ignore', '--view', view] + q)
+            try:
+                root, panels = svg_origins(out)
+                inside = all(0 <= x <= float(root.get('width')) and 0 <= y <= float(root.get('height'))
+                             for p in panels for x, y in p[4].values())
+            except ET.ParseError:
+                inside = False
+            if rc != 0 or not inside or 'nan' in out or 'inf' in out:
+                bad.append('%s %s %s: %d %s' % (robot, view, ' '.join(q), rc, err[:100]))
+check(not bad, 'draw at extreme finite q (48 pictures): well-formed, origins inside, no nan or inf', '\n'.join(bad))
+
 tmpdir = tempfile.mkdtemp()
 slide = os.path.join(tmpdir, 'slide.dh')
 with open(slide, 'w') as f:
