@@ -526,11 +526,11 @@ static const char page_script[] =
 " st.textContent='frame '+k+' tool '+tool.join(' ');}\n"
 "sl.max=D.frames.length-1;sl.oninput=function(){draw(+sl.value);};\n"
 "function dt(k){var a=D.frames[k],b=D.frames[k+1];return a.t!==null&&b&&b.t!==null&&b.t>a.t?b.t-a.t:1/30;}\n"
-"function tick(ts){if(!playing)return;if(last)acc+=(ts-last)/1000;last=ts;var k=+sl.value;\n"
+"function tick(){if(!playing)return;var ts=performance.now();if(last)acc+=(ts-last)/1000;last=ts;var k=+sl.value;\n"
 " while(acc>=dt(k)&&k<D.frames.length-1){acc-=dt(k);k++;}if(k!=+sl.value){sl.value=k;draw(k);}\n"
-" if(k>=D.frames.length-1){playing=false;bt.textContent='play';return;}requestAnimationFrame(tick);}\n"
+" if(k>=D.frames.length-1){playing=false;bt.textContent='play';return;}setTimeout(tick,15);}\n"
 "bt.onclick=function(){playing=!playing;bt.textContent=playing?'pause':'play';\n"
-" if(playing){if(+sl.value>=D.frames.length-1)sl.value=0;last=0;acc=0;requestAnimationFrame(tick);}};\n"
+" if(playing){if(+sl.value>=D.frames.length-1)sl.value=0;last=0;acc=0;tick();}};\n"
 "var m=/frame=(\\d+)/.exec(location.hash),k0=m?Math.min(+m[1],D.frames.length-1):0;\n"
 "sl.value=k0;draw(k0);if(!m&&D.frames.length>1)bt.onclick();\n";
 

@@ -209,10 +209,11 @@ def read_png(path):
     return img.reshape(h, w, ch)[:, :, :3]
 
 
-def browse(html_path, frag, what, out_png=None):
+def browse(html_path, frag, what, out_png=None, budget=None):
     tmpd = tempfile.mkdtemp()
     args = [chromium, '--headless', '--no-sandbox', '--disable-gpu', '--user-data-dir=' + tmpd,
             '--enable-logging=stderr', '--v=0', '--hide-scrollbars', '--window-size=700,560']
+    args += ['--virtual-time-budget=%d' % budget] if budget else []
     args += ['--screenshot=' + out_png] if what == 'shot' else ['--dump-dom']
     p = subprocess.run(args + ['file://' + html_path + frag], capture_output=True, text=True, timeout=120)
     shutil.rmtree(tmpd, ignore_errors=True)
@@ -250,6 +251,16 @@ else:
     moved = math.hypot(want[0][0] - want[last][0], want[0][1] - want[last][1])
     check(ok and moved > 20, 'the slider (#frame=K) moves the arm: the tool at fk\'s projection at frames 0 and %d, %.0f px apart'
           % (last, moved), '%s %s' % (states, want))
+    # without #frame the page plays in the records' time (t steps of 0.1 s here), then stops
+    played = {}
+    for budget in (350, 5000):
+        rc, dom, cons = browse(path, '', 'dom', budget=budget)
+        consoles += cons
+        m = re.search(r'<button id="play">(\w+)</button>.*?<output id="state">frame (\d+) ', dom, re.S)
+        played[budget] = (m.group(1), int(m.group(2))) if m else None
+    check(played[350] and played[350][0] == 'pause' and 2 <= played[350][1] <= 4 and played[5000] == ('play', last)
+          and not consoles, 'the page plays: at 0.35 s (virtual time) frame 3 and the button says pause; at 5 s the last frame, stopped',
+          played)
     shots = {}
     for k in (0, last):
         png = os.path.join(tmp, 'f%d.png' % k)
