@@ -237,6 +237,19 @@ cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies t
 cmd | - | dyn tests/good/limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
 cmd | - | sim tests/good/limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
+# fk --rot --links, jac --analytic (issue 15)
+cmd | - | fk tests/good/limits.dh 0 0 --rot euler | 2 | dhsolve: --rot must be rpy, zyz, quat or axis, not 'euler'\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --rot rpy | 2 | dhsolve: --rot applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --links | 2 | dhsolve: --links applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --analytic quat | 2 | dhsolve: --analytic must be rpy or zyz, not 'quat'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --analytic rpy | 2 | dhsolve: --analytic applies to jac only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/good/limits.dh 0 0 --analytic zyz | 1 | command line: the analytic Jacobian (zyz) is singular here: sin(b) = 0 (b = 0 or 180 deg)
+# draw (issue 15)
+cmd | - | draw tests/good/limits.dh 0 0 --view back | 2 | dhsolve: --view must be iso, front, side, top or all, not 'back'\nTry 'dhsolve --help' for more information.
+cmd | - | draw tests/good/limits.dh 0 0 --size 12x | 2 | dhsolve: --size needs W or WxH in pixels (64 to 8192), not '12x'
+cmd | - | draw tests/good/limits.dh 0 0 --size 100x100000 | 2 | dhsolve: --size needs W or WxH in pixels (64 to 8192), not '100x100000'
+cmd | - | fk tests/good/limits.dh 0 0 --html | 2 | dhsolve: --html applies to draw only\nTry 'dhsolve --help' for more information.
+cmd | - | draw tests/good/limits.dh 0 | 1 | command line: expected n = 2 values (q), 3n (q qd qdd), 2n+3 (sim's t q qd energy drift) or 3n+1 (t q qd qdd), got 1
 EOF
 }
 
