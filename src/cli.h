@@ -47,6 +47,11 @@ typedef struct {
     const char *listen;     /* serve: joint states (NULL: DHSOLVE_STATE) */
     double rate;            /* messages/s, 0 unpaced */
     long count;             /* serve: stop after this many requests (0: never) */
+    /* traj, regress, ident, observe (verbs_traj.c, verbs_ident.c) */
+    int profile;            /* traj: enum dh_profile */
+    int fourier, harmonics; /* traj --fourier: harmonics (0: default 5) */
+    double period;          /* traj --fourier: s (0: default 10) */
+    int names;              /* regress --names */
     char **values;
     int nvalues;
 } options;
@@ -62,6 +67,9 @@ typedef int (*verb_setup_fn)(ctx *c);
 typedef int (*verb_run_fn)(ctx *c);
 
 #define DH_MAX_ITEMS 16
+/* what a verb with both run and eval returns from run to have main stream its records
+ * (regress: --names is a run, records are a stream) */
+#define RUN_STREAM (-1)
 
 /* the options beyond the common ones (--format, --deg, --limits, --keep-going,
  * --unbuffered) that apply to a verb: its row's opts bits; main.c's option table names
@@ -82,6 +90,8 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
+    OPT_TRAJ = 1 << 15,         /* --profile --fourier --harmonics --period (and --dt --time --steps) */
+    OPT_NAMES = 1 << 16,        /* --names */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -109,6 +119,8 @@ typedef struct {
 struct dh_ws_dyn;           /* verbs_dyn.c */
 struct dh_ws_ik;            /* verbs_ik.c */
 struct dh_ws_scan;          /* verbs_scan.c */
+struct dh_ws_traj;          /* verbs_traj.c */
+struct dh_ws_reg;           /* verbs_ident.c */
 
 struct ctx {
     const dh_model *m;
@@ -123,6 +135,8 @@ struct ctx {
     struct dh_ws_dyn *dyn;
     struct dh_ws_ik *ik;
     struct dh_ws_scan *scan;
+    struct dh_ws_traj *traj;
+    struct dh_ws_reg *reg;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -150,5 +164,7 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+extern const verb verb_traj;
+extern const verb verb_regress;
 
 #endif

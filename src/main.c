@@ -65,6 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
+    &verb_traj,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -119,6 +120,10 @@ static int help(void)
          "      --quiet        with --lcm: nothing on stdout\n"
          "      --listen CH    serve: the joint-state channel (default DHSOLVE_STATE)\n"
          "      --count N      serve: stop after N requests\n"
+         "      --profile P    traj: quintic (default), cubic or trapezoid; --time T (default\n"
+         "                     1 s a segment), --dt H (default 0.01) or --steps N\n"
+         "      --fourier      traj: excitation, --harmonics H (5) --period T (10 s) --seed S\n"
+         "      --names        regress: the parameter names, one a line\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -182,9 +187,9 @@ static const opt_spec opt_table[] = {
     { "--tol", NULL, K_TOL, F(tol), OPT_TOL, NULL, NULL, 0, 0, "ik's tolerance is --residual" },
     { "--task", NULL, K_TASK, F(task), OPT_TASK, NULL, NULL, 0, 0, NULL },
     { "--limits", NULL, K_CHOICE, F(limits), 0, "warn|error|ignore", "--limits must be warn, error or ignore, not '%s'", 0, 0, NULL },
-    { "--dt", NULL, K_POSITIVE, F(dt), OPT_SIM, NULL, NULL, 0, 0, NULL },
-    { "--time", NULL, K_POSITIVE, F(time), OPT_SIM, NULL, NULL, 0, 0, NULL },
-    { "--steps", NULL, K_COUNT, F(steps), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--dt", NULL, K_POSITIVE, F(dt), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--time", NULL, K_POSITIVE, F(time), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--steps", NULL, K_COUNT, F(steps), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
     { "--every", NULL, K_COUNT, F(every), OPT_SIM, NULL, NULL, 0, 0, NULL },
     { "--torque", NULL, K_STRING, F(torque), OPT_SIM, NULL, NULL, 0, 0, NULL },
     { "--lcm", NULL, K_LCM, F(lcm_url), OPT_LCM, NULL, NULL, 0, 0, NULL },
@@ -193,6 +198,12 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--profile", NULL, K_CHOICE, F(profile), OPT_TRAJ, "quintic|cubic|trapezoid",
+      "--profile must be quintic, cubic or trapezoid, not '%s'", 0, 0, NULL },
+    { "--fourier", NULL, K_FLAG, F(fourier), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--harmonics", NULL, K_WHOLE, F(harmonics), OPT_TRAJ, NULL, NULL, 1, 1000, NULL },
+    { "--period", NULL, K_POSITIVE, F(period), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--names", NULL, K_FLAG, F(names), OPT_NAMES, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -795,12 +806,16 @@ int main(int argc, char **argv)
     setup(&c, v, target);
     if (!target) catch_stops();     /* serve catches its own */
 
-    int status = 0;
+    int status = 0, streams = !v->run;
     if (v->run) {
         status = v->run(&c);
+        /* regress: --names is a run, its records a stream */
+        if (status == RUN_STREAM) { status = 0; streams = 1; }
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
-        if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
+        else if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
         else if (status && status < EXIT_SIGNAL) { dh_out_flush(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
+    }
+    if (!streams) {
     } else if (o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
