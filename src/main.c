@@ -65,7 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
-    &verb_traj,
+    &verb_traj, &verb_regress,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
