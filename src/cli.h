@@ -52,6 +52,10 @@ typedef struct {
     int fourier, harmonics; /* traj --fourier: harmonics (0: default 5) */
     double period;          /* traj --fourier: s (0: default 10) */
     int names;              /* regress --names */
+    double holdout;         /* ident: fraction of the records kept for validation (0: none) */
+    const char *write;      /* ident: robot file to write */
+    int derive;             /* ident: records t q tau, rates by a zero-phase filter */
+    const char *gain;       /* observe: "K" or "K1,...,Kn" (NULL: default) */
     char **values;
     int nvalues;
 } options;
@@ -92,6 +96,8 @@ enum {
     OPT_ECHO = 1 << 14,         /* --echo */
     OPT_TRAJ = 1 << 15,         /* --profile --fourier --harmonics --period (and --dt --time --steps) */
     OPT_NAMES = 1 << 16,        /* --names */
+    OPT_IDENT = 1 << 17,        /* --holdout --write --derive */
+    OPT_GAIN = 1 << 18,         /* --gain */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -165,6 +171,6 @@ extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
 extern const verb verb_traj;
-extern const verb verb_regress;
+extern const verb verb_regress, verb_ident;
 
 #endif

@@ -39,6 +39,19 @@ int dhe_spd_solve(int n, const double *A, const double *b, double *x, dhe_ws *ws
  * matrices of task rows); returns 1 for a larger n */
 int dhe_sym_eig(int n, const double *A, double *w);
 
+/* ---- least squares over many records (ident): these allocate, once a run ---- */
+
+/* QR with column pivoting of A (m x n, m >= n): A P = Q R.  perm[k] = the column of A at
+ * position k; R (n x n, upper); rank = the count of |R_kk| > tol |R_00| */
+int dhe_qrcp(int m, int n, const double *A, double tol, int *perm, double *R, int *rank);
+
+/* eigenvalues w (ascending) and eigenvectors V (n x n, column k for w_k) of a symmetric A
+ * of any size */
+int dhe_sym_eigv(int n, const double *A, double *w, double *V);
+
+/* A (n x n, full) += X^T X for X (rows x n): the normal matrix of a block of rows */
+int dhe_syrk(int rows, int n, const double *X, double *A);
+
 #ifdef __cplusplus
 }
 #endif

@@ -147,3 +147,56 @@ extern "C" int dhe_sym_eig(int n, const double *A, double *w)
         return 1;
     }
 }
+
+// ---- least squares over many records (ident): these allocate, once a run ----
+
+extern "C" int dhe_qrcp(int m, int n, const double *A, double tol, int *perm, double *R, int *rank)
+{
+    if (m < n || n < 1) return 1;
+    try {
+        Eigen::MatrixXd a = RowMap(A, m, n);
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+        const Eigen::MatrixXd &qrm = qr.matrixQR();
+        double r0 = std::abs(qrm(0, 0));
+        int r = 0;
+        for (int k = 0; k < n; k++) {
+            perm[k] = qr.colsPermutation().indices()(k);
+            if (std::abs(qrm(k, k)) > tol * r0) r++;
+            for (int j = 0; j < n; j++) R[k * n + j] = j >= k ? qrm(k, j) : 0;
+        }
+        *rank = r0 > 0 ? r : 0;
+        return 0;
+    } catch (...) {
+        return 1;
+    }
+}
+
+extern "C" int dhe_sym_eigv(int n, const double *A, double *w, double *V)
+{
+    if (n < 1) return 1;
+    try {
+        Eigen::MatrixXd a = RowMap(A, n, n);
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(a);
+        if (es.info() != Eigen::Success) return 1;
+        for (int i = 0; i < n; i++) w[i] = es.eigenvalues()(i);
+        RowMapM(V, n, n) = es.eigenvectors();
+        return 0;
+    } catch (...) {
+        return 1;
+    }
+}
+
+extern "C" int dhe_syrk(int rows, int n, const double *X, double *A)
+{
+    if (rows < 1 || n < 1) return rows == 0 ? 0 : 1;
+    try {
+        // row-major A is symmetric: the same storage either way
+        Eigen::Map<Eigen::MatrixXd> a(A, n, n);
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> x(X, rows, n);
+        a.selfadjointView<Eigen::Lower>().rankUpdate(x.transpose());
+        a.triangularView<Eigen::StrictlyUpper>() = a.transpose().triangularView<Eigen::StrictlyUpper>();
+        return 0;
+    } catch (...) {
+        return 1;
+    }
+}

@@ -65,7 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
-    &verb_traj, &verb_regress,
+    &verb_traj, &verb_regress, &verb_ident,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -124,6 +124,8 @@ static int help(void)
          "                     1 s a segment), --dt H (default 0.01) or --steps N\n"
          "      --fourier      traj: excitation, --harmonics H (5) --period T (10 s) --seed S\n"
          "      --names        regress: the parameter names, one a line\n"
+         "      --holdout F    ident: the last fraction F of the records for validation\n"
+         "      --write FILE   ident: a robot file with the identified bodies and drives\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -204,6 +206,10 @@ static const opt_spec opt_table[] = {
     { "--harmonics", NULL, K_WHOLE, F(harmonics), OPT_TRAJ, NULL, NULL, 1, 1000, NULL },
     { "--period", NULL, K_POSITIVE, F(period), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
     { "--names", NULL, K_FLAG, F(names), OPT_NAMES, NULL, NULL, 0, 0, NULL },
+    { "--holdout", NULL, K_POSITIVE, F(holdout), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--write", NULL, K_STRING, F(write), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--derive", NULL, K_FLAG, F(derive), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--gain", NULL, K_STRING, F(gain), OPT_GAIN, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

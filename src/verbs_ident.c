@@ -1,11 +1,16 @@
-/* verbs_ident.c - regress (the regressor Y, one record in, one out; --names a run). */
+/* verbs_ident.c - regress (the regressor Y, one record in, one out; --names a run) and
+ * ident (all records in, one report out). */
 #include "cli.h"
+#include "ident.h"
+#include "numio.h"
+#include "records.h"
 #include "regress.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct dh_ws_reg {
     dh_reg *r;
@@ -78,3 +83,202 @@ const verb verb_regress = { .name = "regress", .groups = 3, .eval = eval_regress
     .run = run_names, .summary = "regressor Y (n x p) with tau = Y pi; --names the parameters",
     .opts = OPT_VALUES | OPT_RIGID | OPT_NAMES | OPT_LCM | OPT_ECHO,
     .deg_groups = 3, .in = { "q", "qd", "qdd" }, .lcm_type = DHL_RECORD };
+
+/* ---- ident ---- */
+
+/* all records of stdin, each q qd qdd tau (4n values): *out (count x 4n), grown by doubling */
+static int read_records(ctx *c, double **out, long *count)
+{
+    const dh_model *m = c->m;
+    int n = m->nq, want = 4 * n;
+    dh_reader rd;
+    if (dh_reader_init(&rd, STDIN_FILENO)) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    unsigned char deg[4 * DH_MAX_Q];
+    for (int i = 0; i < want; i++) deg[i] = (unsigned char)(c->o->deg && i < 3 * n && m->q_revolute[i % n]);
+    long cap = 0, k = 0;
+    double *rec = NULL;
+    int status = 0, warned = 0;
+    for (;;) {
+        const char *line;
+        size_t len;
+        int r = dh_read_line(&rd, &line, &len), blank;
+        if (r == DH_READ_EOF) break;
+        if (r != DH_READ_LINE) {
+            snprintf(c->err, sizeof c->err, r == DH_READ_TOOLONG ? "<stdin>:%ld: line too long" : "<stdin>:%ld: read error", rd.line);
+            status = r == DH_READ_TOOLONG ? EXIT_RECORD : EXIT_SYSTEM;
+            break;
+        }
+        if (k == cap) {
+            long nc = cap ? 2 * cap : 4096;
+            double *x = realloc(rec, sizeof(double) * (size_t)nc * want);
+            if (!x) { snprintf(c->err, sizeof c->err, "out of memory"); status = EXIT_SYSTEM; break; }
+            rec = x;
+            cap = nc;
+        }
+        char msg[200];
+        double *x = rec + (size_t)k * want;
+        int got = dh_parse_record(m, line, len, x, want, deg, &blank, msg, sizeof msg);
+        if (blank) continue;
+        if (got < 0 || got != want) {
+            if (got < 0) snprintf(c->err, sizeof c->err, "<stdin>:%ld: %s", rd.line, msg);
+            else snprintf(c->err, sizeof c->err, "<stdin>:%ld: expected %d values (q qd qdd tau), got %d", rd.line, want, got);
+            status = EXIT_RECORD;
+            break;
+        }
+        int bad = 0;
+        for (int i = 0; i < want; i++) bad |= !isfinite(x[i]);
+        if (bad) { snprintf(c->err, sizeof c->err, "<stdin>:%ld: a value is not finite", rd.line); status = EXIT_RECORD; break; }
+        for (int q = 0; q < n && c->o->limits != LIMITS_IGNORE; q++) {
+            if (!m->has_limit[q] || (x[q] >= m->q_lo[q] && x[q] <= m->q_hi[q])) continue;
+            snprintf(c->err, sizeof c->err, "<stdin>:%ld: q%d is outside its limits", rd.line, q + 1);
+            if (c->o->limits == LIMITS_ERROR) { status = EXIT_RECORD; goto done; }
+            if (!warned) { char w[300]; snprintf(w, sizeof w, "warning: %s (said once)", c->err); c->warn(c, w); }
+            warned = 1;
+        }
+        k++;
+    }
+done:
+    dh_reader_free(&rd);
+    *out = rec;
+    *count = k;
+    return status;
+}
+
+/* "Izz_2 + 0.18*m_3 - 0.425*mx_3": base parameter i as the combination it is */
+static void combo_name(const dh_reg *r, const dh_base *b, int i, char *s, size_t size)
+{
+    int nd = b->p - b->r;
+    size_t k = (size_t)snprintf(s, size, "%s", dh_reg_name(r, b->col[i]));
+    for (int j = 0; j < nd && k < size; j++) {
+        double x = b->K[(size_t)i * nd + j];
+        if (x == 0) continue;
+        const char *nm = dh_reg_name(r, b->col[b->r + j]);
+        if (fabs(fabs(x) - 1) < 1e-12) k += (size_t)snprintf(s + k, size - k, " %c %s", x < 0 ? '-' : '+', nm);
+        else k += (size_t)snprintf(s + k, size - k, " %c %.6g*%s", x < 0 ? '-' : '+', fabs(x), nm);
+    }
+}
+
+static int put_vec(dh_out *o, const double *v, int n, int json)
+{
+    int st = 0;
+    for (int j = 0; j < n; j++) {
+        if (j) st |= dh_out_text(o, json ? "," : " ");
+        st |= dh_out_number(o, v[j]);
+    }
+    return st;
+}
+
+/* the report: json, or text (plain and pretty) */
+static int report(ctx *c, const dh_base *b, const double *beta, const double *sigma, double cond,
+                  long samples, long held, const double *rms, const double *hrms)
+{
+    const dh_reg *r = c->reg->r;
+    dh_out *o = c->out;
+    int n = c->m->nq, json = c->o->format == DH_JSON, st = 0, nd = b->p - b->r;
+    size_t size = (size_t)(b->p + 1) * 48;
+    char *name = malloc(size);
+    if (!name) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    if (json) st |= dh_out_printf(o, "{\"samples\":%ld,\"holdout\":%ld,\"rank\":%d,\"parameters\":%d,\"condition\":", samples, held, b->r, b->p);
+    else st |= dh_out_printf(o, "samples    %ld (holdout %ld)\nrank       %d base parameters of %d (pivoted QR, tolerance %g)\ncondition  ",
+                             samples, held, b->r, b->p, DH_BASE_TOL);
+    st |= dh_out_number(o, cond);
+    st |= dh_out_text(o, json ? ",\"base\":[" : "  (stacked base regressor, unit-norm columns)\n\n"
+                      "            value            sigma   %sigma  base parameter\n");
+    for (int i = 0; i < b->r; i++) {
+        combo_name(r, b, i, name, size);
+        double pct = beta[i] != 0 ? 100 * sigma[i] / fabs(beta[i]) : INFINITY;
+        if (json) {
+            st |= dh_out_text(o, i ? ",{\"name\":" : "{\"name\":");
+            st |= dh_out_json_string(o, name);
+            st |= dh_out_text(o, ",\"value\":"); st |= dh_out_number(o, beta[i]);
+            st |= dh_out_text(o, ",\"sigma\":"); st |= dh_out_number(o, sigma[i]);
+            st |= dh_out_text(o, ",\"sigma_pct\":"); st |= dh_out_number(o, pct);
+            /* the combination exactly, for scripts */
+            st |= dh_out_text(o, ",\"terms\":{");
+            st |= dh_out_json_string(o, dh_reg_name(r, b->col[i]));
+            st |= dh_out_text(o, ":1");
+            for (int j = 0; j < nd; j++) {
+                double x = b->K[(size_t)i * nd + j];
+                if (x == 0) continue;
+                st |= dh_out_text(o, ",");
+                st |= dh_out_json_string(o, dh_reg_name(r, b->col[b->r + j]));
+                st |= dh_out_text(o, ":");
+                st |= dh_out_number(o, x);
+            }
+            st |= dh_out_text(o, "}}");
+        } else st |= dh_out_printf(o, "%17.9e %16.6e %8.3g  %s\n", beta[i], sigma[i], pct, name);
+    }
+    st |= dh_out_text(o, json ? "],\"residual_rms\":[" : "\nresidual_rms ");
+    st |= put_vec(o, rms, n, json);
+    st |= dh_out_text(o, json ? "],\"holdout_rms\":[" : "\nholdout_rms  ");
+    if (held) st |= put_vec(o, hrms, n, json);
+    st |= dh_out_text(o, json ? "]}\n" : "\n");
+    st |= dh_out_end_record(o);
+    free(name);
+    if (st) { snprintf(c->err, sizeof c->err, "write error"); return EXIT_SYSTEM; }
+    return 0;
+}
+
+static int run_ident(ctx *c)
+{
+    const dh_model *m = c->m;
+    const options *o = c->o;
+    int n = m->nq, w4 = 4 * n;
+    if (o->holdout >= 1) { snprintf(c->err, sizeof c->err, "--holdout needs a fraction in (0, 1)"); return EXIT_USAGE; }
+    if (o->derive) { snprintf(c->err, sizeof c->err, "--derive is not implemented yet: give q qd qdd tau"); return EXIT_USAGE; }
+    if (o->write) { snprintf(c->err, sizeof c->err, "--write is not implemented yet"); return EXIT_USAGE; }
+    double *rec = NULL, *beta = NULL;
+    long N = 0;
+    int st = read_records(c, &rec, &N);
+    dh_reg *r = c->reg->r;
+    dh_base b = { 0 };
+    dh_ident *id = NULL;
+    if (st) goto done;
+    long held = (long)floor(o->holdout * N), Nt = N - held;
+    int p = dh_reg_count(r);
+    if (dh_base_find(m, r, 3 * p / n + 10, &b)) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    if (Nt * n < 2 * b.r) {
+        snprintf(c->err, sizeof c->err, "%ld records for %d base parameters: %ld at least", Nt, b.r, (long)(2 * b.r + n - 1) / n);
+        st = EXIT_RECORD;
+        goto done;
+    }
+    id = dh_ident_alloc(m, r, &b);
+    beta = calloc(2 * (size_t)b.r + 2 * (size_t)n + DH_MAX_Q * 0 + 1, sizeof *beta);
+    if (!id || !beta) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    double *sigma = beta + b.r, *rms = sigma + b.r, *hrms = rms + n, tau[DH_MAX_Q], cond;
+    for (long k = 0; k < Nt; k++) {
+        const double *x = rec + (size_t)k * w4;
+        dh_ident_add(m, id, x, x + n, x + 2 * n, x + 3 * n);
+    }
+    int weak[9];
+    if (dh_ident_solve_ols(id, &cond, weak)) {
+        size_t at = (size_t)snprintf(c->err, sizeof c->err, "too little excitation (condition %.3g > %g): the data do not separate", cond, DH_EXCITE_COND);
+        for (int i = 0; weak[i] >= 0 && at < sizeof c->err; i++)
+            at += (size_t)snprintf(c->err + at, sizeof c->err - at, "%s %s", i ? "," : "", dh_reg_name(r, b.col[weak[i]]));
+        st = EXIT_RECORD;
+        goto done;
+    }
+    for (long k = 0; k < Nt; k++) {
+        const double *x = rec + (size_t)k * w4;
+        dh_ident_residual(m, id, x, x + n, x + 2 * n, x + 3 * n);
+    }
+    if (dh_ident_solve(id, beta, sigma, rms)) { snprintf(c->err, sizeof c->err, "least squares failed"); st = EXIT_SYSTEM; goto done; }
+    for (int j = 0; j < n; j++) hrms[j] = 0;
+    for (long k = Nt; k < N; k++) {
+        const double *x = rec + (size_t)k * w4;
+        dh_ident_predict(m, id, beta, x, x + n, x + 2 * n, tau);
+        for (int j = 0; j < n; j++) hrms[j] += (x[3 * n + j] - tau[j]) * (x[3 * n + j] - tau[j]);
+    }
+    for (int j = 0; j < n && held; j++) hrms[j] = sqrt(hrms[j] / held);
+    st = report(c, &b, beta, sigma, cond, Nt, held, rms, hrms);
+done:
+    free(rec);
+    free(beta);
+    dh_ident_free(id);
+    dh_base_free(&b);
+    return st;
+}
+
+const verb verb_ident = { .name = "ident", .groups = 4, .setup = setup_reg, .run = run_ident,
+    .summary = "base inertial and drive parameters from records q qd qdd tau (least squares)",
+    .opts = OPT_RIGID | OPT_IDENT, .deg_groups = 3, .lcm_type = DHL_RECORD };

@@ -1,0 +1,196 @@
+#!/usr/bin/env python3
+"""test_ident.py - traj, regress and ident through the command line, as pipes.
+
+traj's records are id's; regress times the file's own parameters (regress --names -f json)
+equals id's tau (both methods); ident on synthetic data (traj --fourier | id) recovers the
+base parameters, which the test computes itself from the true parameters and the exact
+combinations ident reports ("terms"); with Gaussian noise the estimates lie within 3
+reported sigma.  fixed seeds; one TAP line per check.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+DHSOLVE = os.environ.get('DHSOLVE', './dhsolve')
+ROBOTS = ['ur5', 'puma560', 'panda', 'planar2-remote', 'fivebar', 'stanford', 'ppp', 'arm6']
+
+
+class Tap:
+    def __init__(self):
+        self.n = 0
+        self.failed = 0
+
+    def check(self, ok, desc, detail=''):
+        self.n += 1
+        print('%s %d - %s' % ('ok' if ok else 'not ok', self.n, desc))
+        if not ok:
+            self.failed += 1
+            for line in str(detail).splitlines():
+                print('#   ' + line)
+        sys.stdout.flush()
+
+
+def run(args, stdin=None, ok=True):
+    p = subprocess.run([DHSOLVE] + args, input=stdin, capture_output=True, text=True)
+    if ok and p.returncode != 0:
+        raise RuntimeError('%s: exit %d: %s' % (' '.join(args), p.returncode, p.stderr))
+    return p
+
+
+def rows(text):
+    return np.array([[float(x) for x in line.split()] for line in text.splitlines() if line.strip()])
+
+
+def robot(name):
+    return 'robots/%s.dh' % name
+
+
+tap = Tap()
+
+# ---- traj ----
+out = run(['traj', robot('ur5'), 'qz', 'home', '--time', '2', '--dt', '0.01']).stdout
+R = rows(out)
+home = np.radians([0, -90, 90, -90, -90, 0])
+tap.check(R.shape == (201, 18), 'traj ur5 qz home --time 2 --dt 0.01: 201 records of q qd qdd', R.shape)
+tap.check(np.array_equal(R[0], np.zeros(18)) and np.array_equal(R[-1, :6], home) and np.array_equal(R[-1, 6:], np.zeros(12)),
+          'traj: the end points exactly, at rest, qdd = 0 (quintic)', (R[0], R[-1]))
+tau = run(['id', robot('ur5')], stdin=out)
+tap.check(len(tau.stdout.splitlines()) == 201, 'traj | id: a torque a record')
+# qd and qdd against central differences of q
+h = 0.01
+dq = (R[2:, :6] - R[:-2, :6]) / (2 * h)
+ddq = (R[2:, 6:12] - R[:-2, 6:12]) / (2 * h)
+tap.check(np.abs(dq - R[1:-1, 6:12]).max() < 1e-3 * np.abs(R[:, 6:12]).max() and
+          np.abs(ddq - R[1:-1, 12:]).max() < 1e-3 * np.abs(R[:, 12:]).max(),
+          'traj: qd, qdd agree with central differences of q and qd',
+          (np.abs(dq - R[1:-1, 6:12]).max(), np.abs(ddq - R[1:-1, 12:]).max()))
+js = [json.loads(x) for x in run(['traj', robot('planar2'), 'qz', 'bent', 'straight', '--steps', '10', '-f', 'json']).stdout.splitlines()]
+tap.check(len(js) == 11 and set(js[0]) == {'t', 'q', 'qd', 'qdd'} and js[-1]['t'] == 2 and js[5]['t'] == 1,
+          'traj json: t q qd qdd; one second a segment by default', js[:1])
+tap.check(js[5]['q'] == [math.radians(30), math.radians(60)] and js[5]['qd'] == [0, 0],
+          'traj: the via point exactly; its velocity 0 where the slopes change sign', js[5])
+csv = run(['traj', robot('planar2'), 'qz', 'bent', '--steps', '4', '-f', 'csv', '--profile', 'trapezoid']).stdout.splitlines()
+tap.check(csv[0].split(',')[0] == 't' and len(csv) == 6, 'traj csv: t first, a header', csv[0])
+deg = rows(run(['traj', robot('planar2'), '0', '0', '30', '90', '--deg', '--steps', '2']).stdout)
+tap.check(np.allclose(deg[-1, :2], [30, 90], rtol=0, atol=1e-12), 'traj --deg: points and output in degrees', deg[-1])
+for name in ['ur5', 'panda', 'puma560']:
+    R = rows(run(['traj', robot(name), '--fourier', '--period', '5', '--seed', '4', '--dt', '0.005']).stdout)
+    n = R.shape[1] // 3
+    info = run(['info', robot(name), '-f', 'json']).stdout
+    lim = json.loads(info).get('limits')
+    ok = np.abs(R[:, n:2 * n]).max() <= 1.5 * 1.001 and np.abs(R[:, 2 * n:]).max() <= 5 * 1.001
+    detail = (np.abs(R[:, n:2 * n]).max(), np.abs(R[:, 2 * n:]).max())
+    if lim:
+        lo = np.array([x[0] if x else -np.inf for x in lim]) if isinstance(lim[0], list) else None
+        if lo is not None:
+            hi = np.array([x[1] if x else np.inf for x in lim])
+            ok = ok and (R[:, :n] >= lo).all() and (R[:, :n] <= hi).all()
+    tap.check(ok and np.allclose(R[0, :n], R[-1, :n], atol=1e-12), 'traj --fourier %s: periodic, rates within 1.5 rad/s and 5 rad/s^2' % name, detail)
+# limits: panda's q4 lies in [-3.07, -0.07]
+P = rows(run(['traj', robot('panda'), '--fourier', '--seed', '9']).stdout)
+lims = [(-2.8973, 2.8973), (-1.7628, 1.7628), (-2.8973, 2.8973), (-3.0718, -0.0698), (-2.8973, 2.8973), (-0.0175, 3.7525), (-2.8973, 2.8973)]
+tap.check(all(lo - 1e-9 <= P[:, k].min() and P[:, k].max() <= hi + 1e-9 for k, (lo, hi) in enumerate(lims)),
+          'traj --fourier panda: every joint inside its limits', [(P[:, k].min(), P[:, k].max()) for k in range(7)])
+
+# ---- regress ----
+rng = np.random.default_rng(5)
+for name in ROBOTS + ['ur10', 'fivebar-decoupled', 'planar2']:
+    meta = json.loads(run(['regress', robot(name), '--names', '-f', 'json']).stdout)
+    pi = np.array(meta['pi'])
+    n = len(json.loads(run(['traj', robot(name), '--fourier', '--steps', '1', '-f', 'json']).stdout.splitlines()[0])['q'])
+    X = rng.uniform(-1.5, 1.5, size=(20, 3 * n))
+    X[0, n] = 0
+    text = '\n'.join(' '.join(repr(float(v)) for v in x) for x in X) + '\n'
+    Y = rows(run(['regress', robot(name), '--limits', 'ignore'], stdin=text).stdout).reshape(20, n, len(pi))
+    worst = 0
+    for method in ['newton-euler', 'lagrange']:
+        T = rows(run(['id', robot(name), '--method', method, '--limits', 'ignore'], stdin=text).stdout)
+        terms = np.abs(Y * pi).sum(axis=2).max(axis=1, keepdims=True)
+        worst = max(worst, (np.abs(Y @ pi - T) / terms).max())
+    tap.check(worst <= 1e-12, 'regress %s: Y pi = id tau (both methods), %.1e of the terms' % (name, worst), worst)
+
+
+# ---- ident ----
+def synth(name, seed, steps=3000, period=10):
+    traj = run(['traj', robot(name), '--fourier', '--period', str(period), '--seed', str(seed), '--steps', str(steps)]).stdout
+    return rows(run(['id', robot(name), '--echo'], stdin=traj).stdout)
+
+
+def ident(name, data, extra=()):
+    text = '\n'.join(' '.join(repr(float(v)) for v in x) for x in data) + '\n'
+    p = run(['ident', robot(name), '-f', 'json'] + list(extra), stdin=text, ok=False)
+    return p, (json.loads(p.stdout) if p.returncode == 0 else None)
+
+
+def truth(name, rep):
+    meta = json.loads(run(['regress', robot(name), '--names', '-f', 'json']).stdout)
+    pi = dict(zip(meta['names'], meta['pi']))
+    return np.array([sum(c * pi[k] for k, c in b['terms'].items()) for b in rep['base']])
+
+
+for name in ['ur5', 'puma560', 'panda', 'planar2-remote', 'fivebar']:
+    D = synth(name, 1)
+    n = D.shape[1] // 4
+    p, rep = ident(name, D, ['--holdout', '0.2'])
+    if rep is None:
+        tap.check(False, 'ident %s noiseless' % name, p.stderr)
+        continue
+    beta = np.array([b['value'] for b in rep['base']])
+    true = truth(name, rep)
+    scale = np.abs(true).max()
+    err = np.abs(beta - true) / np.maximum(np.abs(true), 1e-3 * scale)
+    tau_rms = np.sqrt((D[:, 3 * n:] ** 2).mean(axis=0))
+    hold = np.array(rep['holdout_rms']) / tau_rms
+    tap.check(err.max() <= 1e-8, 'ident %s noiseless: %d base parameters to %.1e relative (condition %.3g)'
+              % (name, rep['rank'], err.max(), rep['condition']), err.max())
+    tap.check(hold.max() <= 1e-9 and rep['holdout'] == len(D) - rep['samples'],
+              'ident %s noiseless: held-out tau to %.1e of its rms' % (name, hold.max()), hold)
+
+# noise: sigma_j = 1 % of each joint's rms torque; 5 seeds
+for name in ['ur5', 'puma560', 'panda', 'planar2-remote']:
+    inside = total = 0
+    rms_ratio = []
+    for seed in range(5):
+        D = synth(name, 11 + seed, steps=4000)
+        n = D.shape[1] // 4
+        sig = 0.01 * np.sqrt((D[:, 3 * n:] ** 2).mean(axis=0))
+        g = np.random.default_rng(100 + seed)
+        Dn = D.copy()
+        Dn[:, 3 * n:] += g.normal(size=(len(D), n)) * sig
+        p, rep = ident(name, Dn)
+        if rep is None:
+            break
+        beta = np.array([b['value'] for b in rep['base']])
+        s = np.array([b['sigma'] for b in rep['base']])
+        true = truth(name, rep)
+        inside += int((np.abs(beta - true) <= 3 * s).sum())
+        total += len(beta)
+        rms_ratio.extend(np.array(rep['residual_rms']) / sig)
+    frac = inside / max(total, 1)
+    rr = np.array(rms_ratio)
+    tap.check(total > 0 and frac >= 0.95, 'ident %s noisy (5 seeds): %.1f %% of estimates within 3 sigma' % (name, 100 * frac),
+              p.stderr if rep is None else frac)
+    tap.check(total > 0 and np.abs(rr - 1).max() <= 0.1, 'ident %s noisy: residual rms = sigma within %.1f %%'
+              % (name, 100 * np.abs(rr - 1).max() if len(rr) else 0), rr)
+
+# too little excitation: a move of three joints sees nothing of the others
+D = rows(run(['id', robot('ur5'), '--echo'], stdin=run(['traj', robot('ur5'), 'qz', 'home', '--steps', '400']).stdout).stdout)
+p, rep = ident('ur5', D)
+tap.check(p.returncode == 1 and 'too little excitation' in p.stderr and '_' in p.stderr.split('separate')[-1],
+          'ident: too little excitation names the parameters it cannot see', p.stderr)
+
+# 10^5 samples of a six-joint arm
+D = run(['id', robot('ur5'), '--echo'], stdin=run(['traj', robot('ur5'), '--fourier', '--steps', '99999']).stdout).stdout
+t0 = time.time()
+p = run(['ident', robot('ur5'), '--holdout', '0.1'], stdin=D)
+dt = time.time() - t0
+print('# ident ur5, 10^5 records: %.2f s' % dt)
+tap.check(dt < 4, 'ident on 10^5 records of the UR5: %.2f s (2 s target; 4 s bound for a loaded machine)' % dt, dt)
+
+print('1..%d' % tap.n)
+sys.exit(1 if tap.failed else 0)
