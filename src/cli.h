@@ -127,6 +127,7 @@ struct dh_ws_ik;            /* verbs_ik.c */
 struct dh_ws_scan;          /* verbs_scan.c */
 struct dh_ws_traj;          /* verbs_traj.c */
 struct dh_ws_reg;           /* verbs_ident.c */
+struct dh_ws_obs;           /* verbs_observe.c */
 
 struct ctx {
     const dh_model *m;
@@ -143,6 +144,7 @@ struct ctx {
     struct dh_ws_scan *scan;
     struct dh_ws_traj *traj;
     struct dh_ws_reg *reg;
+    struct dh_ws_obs *obs;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -171,6 +173,6 @@ extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
 extern const verb verb_traj;
-extern const verb verb_regress, verb_ident;
+extern const verb verb_regress, verb_ident, verb_observe;
 
 #endif

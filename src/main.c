@@ -65,7 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
-    &verb_traj, &verb_regress, &verb_ident,
+    &verb_traj, &verb_regress, &verb_ident, &verb_observe,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -126,6 +126,7 @@ static int help(void)
          "      --names        regress: the parameter names, one a line\n"
          "      --holdout F    ident: the last fraction F of the records for validation\n"
          "      --write FILE   ident: a robot file with the identified bodies and drives\n"
+         "      --gain K       observe: observer gain, 1/s, one or one a joint (default 10)\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"

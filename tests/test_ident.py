@@ -192,5 +192,44 @@ dt = time.time() - t0
 print('# ident ur5, 10^5 records: %.2f s' % dt)
 tap.check(dt < 4, 'ident on 10^5 records of the UR5: %.2f s (2 s target; 4 s bound for a loaded machine)' % dt, dt)
 
+
+# ---- observe ----
+def observed(name, state, torque, ext_of_t=None, time_=1.0, gain=10, rigid=False, stdin_torque=None):
+    """sim with the total torque, observe told only the commanded part (zero): r is the
+    external torque through the lag"""
+    args = ['sim', robot(name)] + state + ['--time', str(time_)]
+    args += ['--torque', torque] + (['--rigid'] if rigid else [])
+    S = rows(run(args, stdin=stdin_torque).stdout)
+    n = (S.shape[1] - 3) // 2
+    rec = np.hstack([S[:, :1 + 2 * n], np.zeros((len(S), n))])
+    text = '\n'.join(' '.join(repr(float(v)) for v in x) for x in rec) + '\n'
+    extra = ['--gain', str(gain), '--limits', 'ignore'] + (['--rigid'] if rigid else [])
+    return S[:, 0], rows(run(['observe', robot(name)] + extra, stdin=text).stdout)
+
+
+t, r = observed('planar2', ['0.3', '0.2', '0', '0'], '0.5,-0.3')
+want = np.outer(1 - np.exp(-10 * t), [0.5, -0.3])
+tap.check(np.abs(r - want).max() < 1e-3 * 0.5, 'observe planar2: r = tau_ext (1 - exp(-K t)), max error %.1e' % np.abs(r - want).max())
+steps = '\n'.join(['0 0'] * 500 + ['0.5 -0.3'] * 500) + '\n'
+t, r = observed('planar2', ['0.3', '0.2', '0', '0'], '-', stdin_torque=steps, gain=25)
+want = np.outer(np.where(t > 0.5, 1 - np.exp(-25 * (t - 0.5)), 0), [0.5, -0.3])
+tap.check(np.abs(r - want).max() < 2e-2 * 0.5 and np.abs(r[t < 0.5]).max() < 1e-3,
+          'observe planar2: a step of external torque at t = 0.5 s, the first-order lag (K = 25), max error %.1e'
+          % np.abs(r - want).max())
+t, r = observed('ur5', ['qr', '0', '0', '0', '0', '0', '0'], '0,0,0,0,0,0', time_=0.5)
+g = rows(run(['dyn', robot('ur5'), 'qr', '0', '0', '0', '0', '0', '0', '-f', 'plain']).stdout)[0][-6:]
+tap.check(np.abs(r).max() < 1e-3 * np.abs(g).max(), 'observe ur5 falling freely: r ~ 0 (%.1e of gravity)' % (np.abs(r).max() / np.abs(g).max()))
+tau_ext = np.array([40, -60, 20, 2, 1, 0.5])
+t, r = observed('puma560', ['qz', '0.1', '-0.1', '0.1', '0.1', '0.1', '0.1'], ','.join(str(x) for x in tau_ext), time_=0.5, gain=20)
+want = np.outer(1 - np.exp(-20 * t), tau_ext)
+err = (np.abs(r - want) / np.abs(tau_ext)).max()
+tap.check(err < 1e-3, 'observe puma560 with motor inertia and friction: r follows tau_ext to %.1e relative' % err)
+js = run(['observe', robot('planar2'), '-f', 'json'], stdin='0 0 0 0 0 0 0\n0.01 0 0 0 0 0 0\n').stdout.splitlines()
+tap.check(set(json.loads(js[1])) == {'t', 'r'}, 'observe json: t r', js)
+p = run(['observe', robot('planar2')], stdin='0 0 0 0 0 0 0\n0 0 0 0 0 0 0\n', ok=False)
+tap.check(p.returncode == 1 and '<stdin>:2: t does not increase' in p.stderr, 'observe: t must increase', p.stderr)
+p = run(['observe', robot('planar2'), '--gain', '1,2,3'], stdin='', ok=False)
+tap.check(p.returncode == 2 and '--gain' in p.stderr, 'observe: a bad --gain is a usage error', p.stderr)
+
 print('1..%d' % tap.n)
 sys.exit(1 if tap.failed else 0)
