@@ -55,6 +55,7 @@ typedef struct {
     double holdout;         /* ident: fraction of the records kept for validation (0: none) */
     const char *write;      /* ident: robot file to write */
     int derive;             /* ident: records t q tau, rates by a zero-phase filter */
+    double cutoff;          /* ident --derive: the filter's cut-off, Hz (0: a tenth of the rate) */
     const char *gain;       /* observe: "K" or "K1,...,Kn" (NULL: default) */
     char **values;
     int nvalues;
@@ -96,7 +97,7 @@ enum {
     OPT_ECHO = 1 << 14,         /* --echo */
     OPT_TRAJ = 1 << 15,         /* --profile --fourier --harmonics --period (and --dt --time --steps) */
     OPT_NAMES = 1 << 16,        /* --names */
-    OPT_IDENT = 1 << 17,        /* --holdout --write --derive */
+    OPT_IDENT = 1 << 17,        /* --holdout --write --derive --cutoff */
     OPT_GAIN = 1 << 18,         /* --gain */
 };
 

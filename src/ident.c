@@ -326,3 +326,32 @@ void dh_ident_predict(const dh_model *m, dh_ident *id, const double *beta, const
         tau[j] = s;
     }
 }
+
+/* one pass of the biquad over y (len), started at rest on y[0] */
+static void biquad(double *y, long len, const double c[5], int backwards)
+{
+    long i0 = backwards ? len - 1 : 0, step = backwards ? -1 : 1;
+    double x1 = y[i0], x2 = y[i0], y1 = y[i0], y2 = y[i0];
+    for (long k = 0, i = i0; k < len; k++, i += step) {
+        double x = y[i], v = c[0] * x + c[1] * x1 + c[2] * x2 - c[3] * y1 - c[4] * y2;
+        x2 = x1; x1 = x; y2 = y1; y1 = v;
+        y[i] = v;
+    }
+}
+
+void dh_filtfilt(double *x, long N, long stride, double wc, double *scratch)
+{
+    if (N < 2) return;
+    double K = tan(M_PI * wc), r2 = sqrt(2.0), nrm = 1 / (1 + r2 * K + K * K);
+    double c[5] = { K * K * nrm, 2 * K * K * nrm, K * K * nrm, 2 * (K * K - 1) * nrm, (1 - r2 * K + K * K) * nrm };
+    long P = (long)ceil(6 / wc);
+    if (P > N - 1) P = N - 1;
+    double *y = scratch;
+    /* odd reflection about each end: 2 x_0 - x_k before, 2 x_(N-1) - x_(N-1-k) after */
+    for (long k = 0; k < P; k++) y[k] = 2 * x[0] - x[(P - k) * stride];
+    for (long i = 0; i < N; i++) y[P + i] = x[i * stride];
+    for (long k = 0; k < P; k++) y[P + N + k] = 2 * x[(N - 1) * stride] - x[(N - 2 - k) * stride];
+    biquad(y, N + 2 * P, c, 0);
+    biquad(y, N + 2 * P, c, 1);
+    for (long i = 0; i < N; i++) x[i * stride] = y[P + i];
+}

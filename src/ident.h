@@ -59,4 +59,11 @@ int dh_ident_solve(dh_ident *id, double *beta, double *sigma, double *rms);
 void dh_ident_predict(const dh_model *m, dh_ident *id, const double *beta, const double *q, const double *qd,
                       const double *qdd, double *tau);
 
+/* --derive: a zero-phase low-pass, the 2nd-order butterworth (bilinear, prewarped to the
+ * cut-off fc) run forwards and then backwards (4th order in magnitude, no phase), over
+ * x[0], x[stride], ... (N values) in place; the ends padded by odd reflection of
+ * min(N - 1, 6 ceil(fs / fc)) values, the filter started at rest on the first value.
+ * wc = fc / fs in (0, 0.5).  scratch: N + 2 (N - 1) doubles */
+void dh_filtfilt(double *x, long N, long stride, double wc, double *scratch);
+
 #endif

@@ -126,6 +126,8 @@ static int help(void)
          "      --names        regress: the parameter names, one a line\n"
          "      --holdout F    ident: the last fraction F of the records for validation\n"
          "      --write FILE   ident: a robot file with the identified bodies and drives\n"
+         "      --derive       ident: records t q tau; qd, qdd from a zero-phase low-pass\n"
+         "                     (--cutoff HZ, default a tenth of the sampling rate)\n"
          "      --gain K       observe: observer gain, 1/s, one or one a joint (default 10)\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
@@ -210,6 +212,7 @@ static const opt_spec opt_table[] = {
     { "--holdout", NULL, K_POSITIVE, F(holdout), OPT_IDENT, NULL, NULL, 0, 0, NULL },
     { "--write", NULL, K_STRING, F(write), OPT_IDENT, NULL, NULL, 0, 0, NULL },
     { "--derive", NULL, K_FLAG, F(derive), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--cutoff", NULL, K_POSITIVE, F(cutoff), OPT_IDENT, NULL, NULL, 0, 0, NULL },
     { "--gain", NULL, K_STRING, F(gain), OPT_GAIN, NULL, NULL, 0, 0, NULL },
 };
 #undef F

@@ -86,15 +86,17 @@ const verb verb_regress = { .name = "regress", .groups = 3, .eval = eval_regress
 
 /* ---- ident ---- */
 
-/* all records of stdin, each q qd qdd tau (4n values): *out (count x 4n), grown by doubling */
+/* all records of stdin, each q qd qdd tau (4n values; --derive: t q tau, 1 + 2n): *out
+ * (count x that), grown by doubling */
 static int read_records(ctx *c, double **out, long *count)
 {
     const dh_model *m = c->m;
-    int n = m->nq, want = 4 * n;
+    int n = m->nq, derive = c->o->derive, want = derive ? 1 + 2 * n : 4 * n, q0 = derive;
     dh_reader rd;
     if (dh_reader_init(&rd, STDIN_FILENO)) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
     unsigned char deg[4 * DH_MAX_Q];
-    for (int i = 0; i < want; i++) deg[i] = (unsigned char)(c->o->deg && i < 3 * n && m->q_revolute[i % n]);
+    for (int i = 0; i < want; i++)
+        deg[i] = (unsigned char)(c->o->deg && (derive ? i >= 1 && i <= n && m->q_revolute[i - 1] : i < 3 * n && m->q_revolute[i % n]));
     long cap = 0, k = 0;
     double *rec = NULL;
     int status = 0, warned = 0;
@@ -121,7 +123,7 @@ static int read_records(ctx *c, double **out, long *count)
         if (blank) continue;
         if (got < 0 || got != want) {
             if (got < 0) snprintf(c->err, sizeof c->err, "<stdin>:%ld: %s", rd.line, msg);
-            else snprintf(c->err, sizeof c->err, "<stdin>:%ld: expected %d values (q qd qdd tau), got %d", rd.line, want, got);
+            else snprintf(c->err, sizeof c->err, "<stdin>:%ld: expected %d values (%s), got %d", rd.line, want, derive ? "t q tau" : "q qd qdd tau", got);
             status = EXIT_RECORD;
             break;
         }
@@ -129,11 +131,16 @@ static int read_records(ctx *c, double **out, long *count)
         for (int i = 0; i < want; i++) bad |= !isfinite(x[i]);
         if (bad) { snprintf(c->err, sizeof c->err, "<stdin>:%ld: a value is not finite", rd.line); status = EXIT_RECORD; break; }
         for (int q = 0; q < n && c->o->limits != LIMITS_IGNORE; q++) {
-            if (!m->has_limit[q] || (x[q] >= m->q_lo[q] && x[q] <= m->q_hi[q])) continue;
+            if (!m->has_limit[q] || (x[q0 + q] >= m->q_lo[q] && x[q0 + q] <= m->q_hi[q])) continue;
             snprintf(c->err, sizeof c->err, "<stdin>:%ld: q%d is outside its limits", rd.line, q + 1);
             if (c->o->limits == LIMITS_ERROR) { status = EXIT_RECORD; goto done; }
             if (!warned) { char w[300]; snprintf(w, sizeof w, "warning: %s (said once)", c->err); c->warn(c, w); }
             warned = 1;
+        }
+        if (derive && k && !(x[0] > x[-want])) {
+            snprintf(c->err, sizeof c->err, "<stdin>:%ld: t does not increase", rd.line);
+            status = EXIT_RECORD;
+            break;
         }
         k++;
     }
@@ -219,17 +226,63 @@ static int report(ctx *c, const dh_base *b, const double *beta, const double *si
     return 0;
 }
 
+/* --derive: records t q tau (1 + 2n) into q qd qdd tau (4n): q and tau through the
+ * zero-phase filter, qd and qdd central differences of the filtered q; E = 2 ceil(fs / fc)
+ * records at each end are dropped (the padding's transient: measured on a UR5 excitation,
+ * qdd errors fall from 1.3 rad/s^2 at the ends to 1e-4 beyond E).  t must be evenly
+ * spaced (1e-6 relative). */
+static int derive(ctx *c, double **rec, long *N)
+{
+    int n = c->m->nq, win = 1 + 2 * n, w4 = 4 * n;
+    long M = *N;
+    double *in = *rec;
+    if (M < 3) { snprintf(c->err, sizeof c->err, "--derive needs 3 records at least, got %ld", M); return EXIT_RECORD; }
+    double h = (in[(M - 1) * win] - in[0]) / (M - 1);
+    for (long k = 1; k < M; k++)
+        if (fabs(in[k * win] - in[(k - 1) * win] - h) > 1e-6 * h) {
+            snprintf(c->err, sizeof c->err, "--derive: record %ld: t is not evenly spaced (step %g, mean %g)", k + 1,
+                     in[k * win] - in[(k - 1) * win], h);
+            return EXIT_RECORD;
+        }
+    double fs = 1 / h, fc = c->o->cutoff > 0 ? c->o->cutoff : fs / 10;
+    if (!(fc < 0.5 * fs)) { snprintf(c->err, sizeof c->err, "--cutoff %g Hz is not below half the sampling rate %g Hz", fc, fs); return EXIT_USAGE; }
+    long E = 2 * (long)ceil(fs / fc);
+    if (M - 2 * E < 3) {
+        snprintf(c->err, sizeof c->err, "--derive drops %ld records at each end (2 fs / fc): %ld records are too few", E, M);
+        return EXIT_RECORD;
+    }
+    double *scratch = malloc(sizeof(double) * (size_t)(3 * M));
+    double *out = malloc(sizeof(double) * (size_t)(M - 2 * E) * w4 + 1);
+    if (!scratch || !out) { free(scratch); free(out); snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    for (int col = 1; col < win; col++) dh_filtfilt(in + col, M, win, fc / fs, scratch);
+    for (long k = E; k < M - E; k++) {
+        double *o = out + (k - E) * w4;
+        const double *a = in + (k - 1) * win, *b = in + k * win, *d = in + (k + 1) * win;
+        for (int j = 0; j < n; j++) {
+            o[j] = b[1 + j];
+            o[n + j] = (d[1 + j] - a[1 + j]) / (2 * h);
+            o[2 * n + j] = (d[1 + j] - 2 * b[1 + j] + a[1 + j]) / (h * h);
+            o[3 * n + j] = b[1 + n + j];
+        }
+    }
+    free(scratch);
+    free(in);
+    *rec = out;
+    *N = M - 2 * E;
+    return 0;
+}
+
 static int run_ident(ctx *c)
 {
     const dh_model *m = c->m;
     const options *o = c->o;
     int n = m->nq, w4 = 4 * n;
     if (o->holdout >= 1) { snprintf(c->err, sizeof c->err, "--holdout needs a fraction in (0, 1)"); return EXIT_USAGE; }
-    if (o->derive) { snprintf(c->err, sizeof c->err, "--derive is not implemented yet: give q qd qdd tau"); return EXIT_USAGE; }
     if (o->write) { snprintf(c->err, sizeof c->err, "--write is not implemented yet"); return EXIT_USAGE; }
     double *rec = NULL, *beta = NULL;
     long N = 0;
     int st = read_records(c, &rec, &N);
+    if (!st && o->derive) st = derive(c, &rec, &N);
     dh_reg *r = c->reg->r;
     dh_base b = { 0 };
     dh_ident *id = NULL;

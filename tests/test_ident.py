@@ -178,6 +178,22 @@ for name in ['ur5', 'puma560', 'panda', 'planar2-remote']:
     tap.check(total > 0 and np.abs(rr - 1).max() <= 0.1, 'ident %s noisy: residual rms = sigma within %.1f %%'
               % (name, 100 * np.abs(rr - 1).max() if len(rr) else 0), rr)
 
+# --derive: t q tau only, rates from the zero-phase filter (100 Hz, cut-off 10 Hz)
+csvt = run(['traj', robot('ur5'), '--fourier', '--seed', '2', '--dt', '0.01', '-f', 'csv']).stdout.splitlines()[1:]
+T = np.array([[float(v) for v in line.split(',')] for line in csvt])
+tau = rows(run(['id', robot('ur5')], stdin='\n'.join(' '.join(repr(float(v)) for v in x[1:]) for x in T) + '\n').stdout)
+D = np.hstack([T[:, :7], tau])
+p, rep = ident('ur5', D, ['--derive', '--holdout', '0.2'])
+if rep is None:
+    tap.check(False, 'ident --derive', p.stderr)
+else:
+    rel = np.array(rep['holdout_rms']) / np.sqrt((tau ** 2).mean(axis=0))
+    tap.check(rel.max() < 1e-3 and rep['samples'] + rep['holdout'] == len(D) - 2 * 20,
+              'ident --derive ur5: held-out tau to %.1e of its rms from q alone (20 records dropped at each end)'
+              % rel.max(), (rel, rep['samples'], rep['holdout']))
+p, rep = ident('ur5', D[::2], ['--derive', '--cutoff', '30'])
+tap.check(p.returncode == 2 and 'not below half the sampling rate' in p.stderr, 'ident --derive: a cut-off above Nyquist is a usage error', p.stderr)
+
 # too little excitation: a move of three joints sees nothing of the others
 D = rows(run(['id', robot('ur5'), '--echo'], stdin=run(['traj', robot('ur5'), 'qz', 'home', '--steps', '400']).stdout).stdout)
 p, rep = ident('ur5', D)
