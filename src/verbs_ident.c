@@ -2,6 +2,7 @@
  * ident (all records in, one report out). */
 #include "cli.h"
 #include "ident.h"
+#include "la.h"
 #include "numio.h"
 #include "records.h"
 #include "regress.h"
@@ -272,13 +273,170 @@ static int derive(ctx *c, double **rec, long *N)
     return 0;
 }
 
+/* --write: the parameters nearest the file's own pi0 that give the identified beta,
+ * pi = pi0 + S^2 B^T (B S^2 B^T)^-1 (beta - B pi0) with beta = B pi and S the parameters'
+ * sizes (below); a parameter that no record
+ * sees (in no combination) keeps its body's nominal value about the centre of mass; then
+ * every body checked (mass >= 0, tensor about the com positive semi-definite: else nothing
+ * is written; the triangle inequality: a warning) and the file copied with new body and
+ * drive lines.  0, or a status with
+ * c->err (nothing written) */
+static int write_robot(ctx *c, const dh_base *b, const double *beta, long samples)
+{
+    const dh_model *m = c->m;
+    const dh_reg *reg = c->reg->r;
+    int p = b->p, r = b->r, nd = p - r, st = 0;
+    double *pi = calloc((size_t)p + (size_t)r * r + 3 * (size_t)r + 1, sizeof *pi);
+    dhe_ws *ws = dhe_ws_alloc(r, DHE_SPD);
+    FILE *in = NULL, *out = NULL;
+    if (!pi || !ws) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    double *BB = pi + p, *rhs = BB + (size_t)r * r, *y = rhs + r, *dsc = y + r;
+    dh_reg_params(m, reg, pi);
+    dh_base_of(b, pi, rhs);
+    /* weights: each parameter moves in proportion to its size (a wrist's 1e-4 kg m^2 less
+     * than an upper arm's 0.3), floored at 1 % of the largest of its kind */
+    double *s2 = malloc(sizeof(double) * (size_t)p), big[14] = { 0 };
+    if (!s2) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    for (int k = 0; k < p; k++) {
+        int kind, l = dh_reg_link(reg, k, &kind);
+        kind += l < 0 ? 10 : 0;
+        big[kind] = fmax(big[kind], fabs(pi[k]));
+    }
+    for (int k = 0; k < p; k++) {
+        int kind, l = dh_reg_link(reg, k, &kind);
+        kind += l < 0 ? 10 : 0;
+        double sk = fmax(fabs(pi[k]), 0.01 * big[kind]);
+        s2[k] = sk > 0 ? sk * sk : 1;
+    }
+    /* B S^2 B^T, B = [1 K] on the columns col */
+    for (int i = 0; i < r; i++) {
+        rhs[i] = beta[i] - rhs[i];
+        for (int k = 0; k < r; k++) {
+            double s = i == k ? s2[b->col[i]] : 0;
+            for (int j = 0; j < nd; j++) s += b->K[(size_t)i * nd + j] * b->K[(size_t)k * nd + j] * s2[b->col[r + j]];
+            BB[i * r + k] = s;
+        }
+    }
+    /* unit diagonal first: the sizes span ten decades */
+    for (int i = 0; i < r; i++) dsc[i] = sqrt(BB[i * r + i]);
+    for (int i = 0; i < r; i++) {
+        rhs[i] /= dsc[i];
+        for (int k = 0; k < r; k++) BB[i * r + k] /= dsc[i] * dsc[k];
+    }
+    if (dhe_spd_solve(r, BB, rhs, y, ws)) { free(s2); snprintf(c->err, sizeof c->err, "--write: B B^T is singular"); st = EXIT_SYSTEM; goto done; }
+    for (int i = 0; i < r; i++) y[i] /= dsc[i];
+    unsigned char *seen = calloc((size_t)p, 1);
+    if (!seen) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    for (int i = 0; i < r; i++) {
+        pi[b->col[i]] += s2[b->col[i]] * y[i];
+        seen[b->col[i]] = 1;
+        for (int j = 0; j < nd; j++)
+            if (b->K[(size_t)i * nd + j] != 0) {
+                pi[b->col[r + j]] += s2[b->col[r + j]] * b->K[(size_t)i * nd + j] * y[i];
+                seen[b->col[r + j]] = 1;
+            }
+    }
+    free(s2);
+    /* bodies back about their centres of mass, and checked */
+    int nb = 0;
+    size_t at = 0;
+    for (int k = 0; k < p; k++) if (dh_reg_link(reg, k, NULL) >= 0) nb = k / 10 + 1;
+    double *bodies = calloc((size_t)nb * 10 + 1, sizeof *bodies);
+    if (!bodies) { free(seen); snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    static const int rc[6] = { 0, 4, 8, 1, 2, 5 };
+    for (int bi = 0; bi < nb; bi++) {
+        const double *x = pi + 10 * bi;
+        int l = dh_reg_link(reg, 10 * bi, NULL);
+        double *o = bodies + 10 * bi, M = x[0];
+        double cc[3] = { 0, 0, 0 };
+        if (M > 0) for (int e = 0; e < 3; e++) cc[e] = x[1 + e] / M;
+        double c2 = cc[0] * cc[0] + cc[1] * cc[1] + cc[2] * cc[2];
+        double par[6] = { c2 - cc[0] * cc[0], c2 - cc[1] * cc[1], c2 - cc[2] * cc[2], -cc[0] * cc[1], -cc[0] * cc[2], -cc[1] * cc[2] };
+        o[0] = M;
+        memcpy(o + 1, cc, sizeof cc);
+        for (int e = 0; e < 6; e++) {
+            /* never seen: the file's own tensor entry about the com */
+            o[4 + e] = seen[10 * bi + 4 + e] ? x[4 + e] - M * par[e] : m->inertia[9 * l + rc[e]];
+        }
+        double I[9] = { o[4], o[7], o[8], o[7], o[5], o[9], o[8], o[9], o[6] }, w[3] = { 0, 0, 0 };
+        dhe_sym_eig(3, I, w);
+        double tol = 1e-12 * fmax(1, fabs(w[2]));
+        const char *why = M < 0 ? "a negative mass" : M == 0 && (x[1] != 0 || x[2] != 0 || x[3] != 0) ? "a first moment without mass"
+                        : w[0] < -tol ? "an inertia tensor that is not positive semi-definite" : NULL;
+        if (why && at < sizeof c->err)
+            at += (size_t)snprintf(c->err + at, sizeof c->err - at, "%slink %d: %s", at ? "; " : "--write: the data give ", l + 1, why);
+        /* a tensor no solid has, yet a valid file (the loader warns too): said, written */
+        if (!why && w[0] + w[1] < w[2] - tol && !(o[4] == 0 && o[5] == 0)) {
+            char msg[200];
+            snprintf(msg, sizeof msg, "warning: --write: link %d: principal moments %.3g %.3g %.3g break the triangle inequality",
+                     l + 1, w[0], w[1], w[2]);
+            c->warn(c, msg);
+        }
+    }
+    free(seen);
+    if (at) {
+        if (at < sizeof c->err) snprintf(c->err + at, sizeof c->err - at, " (nothing written)");
+        free(bodies);
+        st = EXIT_RECORD;
+        goto done;
+    }
+    /* the file: every line but body and drive lines, then the new ones */
+    if (!(in = fopen(c->o->robot, "r"))) {
+        snprintf(c->err, sizeof c->err, "--write: cannot read %s to copy it", c->o->robot);
+        free(bodies);
+        st = EXIT_SYSTEM;
+        goto done;
+    }
+    if (!(out = fopen(c->o->write, "w"))) {
+        snprintf(c->err, sizeof c->err, "--write: cannot write %s", c->o->write);
+        free(bodies);
+        st = EXIT_SYSTEM;
+        goto done;
+    }
+    char line[4096];
+    while (fgets(line, sizeof line, in)) {
+        const char *t = line + strspn(line, " \t");
+        if ((!strncmp(t, "body", 4) || !strncmp(t, "drive", 5)) && strchr(" \t", t[t[0] == 'b' ? 4 : 5])) continue;
+        fputs(line, out);
+    }
+    fprintf(out, "\n# identified by dhsolve ident from %ld records: bodies about the centre of mass in link frames\n", samples);
+    fprintf(out, "note Inertial and drive data identified by dhsolve ident from %ld records.\n", samples);
+    for (int bi = 0; bi < nb; bi++) {
+        const double *o = bodies + 10 * bi;
+        int l = dh_reg_link(reg, 10 * bi, NULL), planar = o[3] == 0 && o[4] == 0 && o[5] == 0 && o[7] == 0 && o[8] == 0 && o[9] == 0;
+        if (o[0] == 0 && o[6] == 0 && (planar || (o[4] == 0 && o[5] == 0))) continue;
+        char v[10][40];
+        for (int e = 0; e < 10; e++) dhio_format(o[e], v[e]);
+        if (planar) fprintf(out, "body  %d planar %s %s %s %s\n", l + 1, v[0], v[1], v[2], v[6]);
+        else fprintf(out, "body  %d %s %s %s %s %s %s %s %s %s %s\n", l + 1, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9]);
+    }
+    free(bodies);
+    for (int k = 10 * nb; k + 3 < p; k += 4) {
+        const char *nm = dh_reg_name(reg, k);      /* "Jm_K" */
+        int q = atoi(strchr(nm, '_') + 1) - 1;
+        double G = m->drive_g[q] != 0 ? m->drive_g[q] : 1, aG = fabs(G);
+        char jm[40], gg[40], bb[40], tp[40], tn[40];
+        dhio_format(pi[k] / (G * G), jm); dhio_format(G, gg); dhio_format(pi[k + 1] / (G * G), bb);
+        dhio_format((pi[k + 3] + pi[k + 2]) / aG, tp); dhio_format((pi[k + 3] - pi[k + 2]) / aG, tn);
+        fprintf(out, "drive q%d jm %s g %s b %s tc %s %s\n", q + 1, jm, gg, bb, tp, tn);
+    }
+    if (fclose(out)) { out = NULL; snprintf(c->err, sizeof c->err, "--write: cannot write %s", c->o->write); st = EXIT_SYSTEM; goto done; }
+    out = NULL;
+done:
+    if (in) fclose(in);
+    if (out) fclose(out);
+    dhe_ws_free(ws);
+    free(pi);
+    return st;
+}
+
 static int run_ident(ctx *c)
 {
     const dh_model *m = c->m;
     const options *o = c->o;
     int n = m->nq, w4 = 4 * n;
     if (o->holdout >= 1) { snprintf(c->err, sizeof c->err, "--holdout needs a fraction in (0, 1)"); return EXIT_USAGE; }
-    if (o->write) { snprintf(c->err, sizeof c->err, "--write is not implemented yet"); return EXIT_USAGE; }
+    if (o->write && !o->write[0]) { snprintf(c->err, sizeof c->err, "--write needs a file name"); return EXIT_USAGE; }
     double *rec = NULL, *beta = NULL;
     long N = 0;
     int st = read_records(c, &rec, &N);
@@ -324,6 +482,7 @@ static int run_ident(ctx *c)
     }
     for (int j = 0; j < n && held; j++) hrms[j] = sqrt(hrms[j] / held);
     st = report(c, &b, beta, sigma, cond, Nt, held, rms, hrms);
+    if (!st && o->write) st = write_robot(c, &b, beta, Nt);
 done:
     free(rec);
     free(beta);

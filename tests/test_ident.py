@@ -194,6 +194,51 @@ else:
 p, rep = ident('ur5', D[::2], ['--derive', '--cutoff', '30'])
 tap.check(p.returncode == 2 and 'not below half the sampling rate' in p.stderr, 'ident --derive: a cut-off above Nyquist is a usage error', p.stderr)
 
+# --write: data from a hidden "true" UR5 (masses x 1.2, centres of mass moved, inertia x 1.3),
+# identified against the shipped file; the written file predicts the true torques
+import tempfile
+tmp = tempfile.mkdtemp()
+lines = []
+for line in open(robot('ur5')).read().splitlines():
+    t = line.split()
+    if t and t[0] == 'body':
+        v = [float(x) for x in t[2:]]
+        v[0] *= 1.2; v[1] += 0.01; v[2] -= 0.005; v[3] += 0.003
+        v[4:7] = [x * 1.3 for x in v[4:7]]
+        line = 'body %s %s' % (t[1], ' '.join(repr(x) for x in v))
+    lines.append(line)
+true_file = os.path.join(tmp, 'ur5-true.dh')
+open(true_file, 'w').write('\n'.join(lines) + '\n')
+traj = run(['traj', robot('ur5'), '--fourier', '--seed', '3', '--steps', '3000']).stdout
+D = run(['id', true_file, '--echo'], stdin=traj).stdout
+out_file = os.path.join(tmp, 'ur5-ident.dh')
+p = run(['ident', robot('ur5'), '--write', out_file], stdin=D, ok=False)
+if p.returncode != 0:
+    tap.check(False, 'ident --write', p.stderr)
+else:
+    held = run(['traj', robot('ur5'), '--fourier', '--seed', '8', '--steps', '200']).stdout
+    want = rows(run(['id', true_file], stdin=held).stdout)
+    got = rows(run(['id', out_file], stdin=held).stdout)
+    err = np.abs(got - want).max() / np.abs(want).max()
+    info = run(['info', out_file])
+    tap.check(err < 1e-9 and info.returncode == 0,
+              'ident --write: the file written for a hidden true UR5 predicts its held-out torques to %.1e' % err, err)
+for name in ['puma560', 'planar2-remote', 'fivebar']:
+    out_file = os.path.join(tmp, name + '.dh')
+    D = run(['id', robot(name), '--echo'], stdin=run(['traj', robot(name), '--fourier', '--seed', '3', '--steps', '2000']).stdout).stdout
+    p = run(['ident', robot(name), '--write', out_file], stdin=D, ok=False)
+    held = run(['traj', robot(name), '--fourier', '--seed', '8', '--steps', '100']).stdout
+    ok = p.returncode == 0
+    err = np.abs(rows(run(['id', out_file], stdin=held).stdout) - rows(run(['id', robot(name)], stdin=held).stdout)).max() if ok else 1
+    tap.check(ok and err < 1e-9 * 10, 'ident --write %s: drives and planar bodies round-trip (%.1e N m)' % (name, err), p.stderr)
+# torques of the wrong sign force negative masses: a clear message, nothing written
+Dm = rows(D)
+Dm[:, 3 * 2:] *= -1
+bad_file = os.path.join(tmp, 'bad.dh')
+p, rep = ident('fivebar', Dm, ['--write', bad_file])
+tap.check(p.returncode == 1 and 'negative mass' in p.stderr and not os.path.exists(bad_file),
+          'ident --write: data that force a negative mass say so, and write nothing', p.stderr)
+
 # too little excitation: a move of three joints sees nothing of the others
 D = rows(run(['id', robot('ur5'), '--echo'], stdin=run(['traj', robot('ur5'), 'qz', 'home', '--steps', '400']).stdout).stdout)
 p, rep = ident('ur5', D)
