@@ -800,7 +800,8 @@ int main(int argc, char **argv)
     if (v == &verb_serve) {
         if (o.nvalues != 1) usage_error("serve: usage: dhsolve serve ROBOT VERB --lcm[=URL]");
         target = find_verb(o.values[0]);
-        if (!target || !target->eval || target->groups < 1 || target->lead)
+        /* observe's lead is the state's t */
+        if (!target || !target->eval || target->groups < 1 || (target->lead && target != &verb_observe))
             usage_error("serve: '%s' is not a verb that answers joint values", o.values[0]);
         o.lcm = 1;
     }

@@ -74,4 +74,4 @@ static int eval_observe(ctx *c, const double *rec, dh_item *it)
 const verb verb_observe = { .name = "observe", .groups = 3, .eval = eval_observe, .setup = setup_obs,
     .summary = "momentum observer: external torque estimate r from records t q qd tau",
     .opts = OPT_VALUES | OPT_RIGID | OPT_GAIN | OPT_LCM, .lead = 1,
-    .deg_groups = 2, .lcm_type = DHL_DYNAMICS };
+    .deg_groups = 2, .lcm_type = DHL_RECORD };

@@ -42,6 +42,7 @@ typedef struct {
     const char *channel;
     double *rec;
     int fd;                 /* the third vector is tau (fd), not qdd */
+    int lead;               /* observe: the state's t before q qd tau */
     long answered, failed, rejected;
 } serve_state;
 
@@ -50,9 +51,11 @@ static void on_state(void *user, const dhl_state *s)
     serve_state *st = user;
     ctx *c = st->c;
     int n = c->m->nq, groups = c->target->groups;
-    memcpy(st->rec, s->q, (size_t)n * sizeof *st->rec);
-    if (groups >= 2) memcpy(st->rec + n, s->qd, (size_t)n * sizeof *st->rec);
-    if (groups >= 3) memcpy(st->rec + 2 * n, st->fd ? s->tau : s->qdd, (size_t)n * sizeof *st->rec);
+    double *rec = st->rec + st->lead;
+    if (st->lead) st->rec[0] = s->t;
+    memcpy(rec, s->q, (size_t)n * sizeof *st->rec);
+    if (groups >= 2) memcpy(rec + n, s->qd, (size_t)n * sizeof *st->rec);
+    if (groups >= 3) memcpy(rec + 2 * n, st->fd ? s->tau : s->qdd, (size_t)n * sizeof *st->rec);
     dhl_stamp(c->lcm, s->utime, s->seq);
     char where[160];
     snprintf(where, sizeof where, "%s seq %lld", st->channel, (long long)s->seq);
@@ -107,9 +110,9 @@ static int run_serve(ctx *c)
     dhl *l = c->lcm;
     const verb *t = c->target;
     serve_state st = { .c = c, .channel = o->listen ? o->listen : DHL_STATE_CHANNEL,
-                       .fd = !strcmp(t->name, "fd") };
+                       .fd = !strcmp(t->name, "fd") || !strcmp(t->name, "observe"), .lead = t->lead == 1 };
     int need = (t->groups >= 2 ? DHL_NEED_QD : 0) | (t->groups >= 3 ? (st.fd ? DHL_NEED_TAU : DHL_NEED_QDD) : 0);
-    st.rec = calloc((size_t)(t->groups > 0 ? t->groups : 1) * c->m->nq, sizeof *st.rec);
+    st.rec = calloc((size_t)(t->groups > 0 ? t->groups : 1) * c->m->nq + 1, sizeof *st.rec);
     if (!st.rec) {
         errno = 0;
         snprintf(c->err, sizeof c->err, "out of memory");
