@@ -134,7 +134,8 @@ static int help(void)
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
          "128+N stopped by signal N (130 SIGINT, 143 SIGTERM).\n"
          "See dhsolve(1) and dhsolve(5).");
-    return fflush(stdout);
+    /* a help longer than stdio's buffer fails in puts, and the flush after it succeeds */
+    return fflush(stdout) | ferror(stdout);
 }
 
 /* how an option's value is read into its field */

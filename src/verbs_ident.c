@@ -241,7 +241,7 @@ static int derive(ctx *c, double **rec, long *N)
     double h = (in[(M - 1) * win] - in[0]) / (M - 1);
     for (long k = 1; k < M; k++)
         if (fabs(in[k * win] - in[(k - 1) * win] - h) > 1e-6 * h) {
-            snprintf(c->err, sizeof c->err, "--derive: record %ld: t is not evenly spaced (step %g, mean %g)", k + 1,
+            snprintf(c->err, sizeof c->err, "<stdin>: --derive: record %ld: t is not evenly spaced (step %g, mean %g)", k + 1,
                      in[k * win] - in[(k - 1) * win], h);
             return EXIT_RECORD;
         }
@@ -449,7 +449,7 @@ static int run_ident(ctx *c)
     int p = dh_reg_count(r);
     if (dh_base_find(m, r, 3 * p / n + 10, &b)) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
     if (Nt * n < 2 * b.r) {
-        snprintf(c->err, sizeof c->err, "%ld records for %d base parameters: %ld at least", Nt, b.r, (long)(2 * b.r + n - 1) / n);
+        snprintf(c->err, sizeof c->err, "<stdin>: %ld records for %d base parameters: %ld at least", Nt, b.r, (long)(2 * b.r + n - 1) / n);
         st = EXIT_RECORD;
         goto done;
     }

@@ -63,37 +63,50 @@ static int setup_traj(ctx *c)
         snprintf(c->err, sizeof c->err, "--seed applies with --fourier");
         return 1;
     }
+    return 0;
+}
+
+/* the points of the command line: 0, or EXIT_RECORD with c->err ("command line: ...") */
+static int points(ctx *c)
+{
+    const dh_model *m = c->m;
+    const options *o = c->o;
+    traj_ws *w = c->traj;
+    int n = m->nq;
     /* the points: configuration names or numbers, nq values each, two at least */
     size_t len;
     char *line = o->nvalues ? dh_join_values(o->values, o->nvalues, &len) : NULL;
-    if (!line && o->nvalues) return nomem(c);
+    if (!line && o->nvalues) { nomem(c); return EXIT_SYSTEM; }
     int max = o->nvalues * n + 1;
     unsigned char *deg = calloc((size_t)max, 1);
     w->pts = calloc((size_t)max, sizeof *w->pts);
-    if (!deg || !w->pts) { free(line); free(deg); return nomem(c); }
+    if (!deg || !w->pts) { free(line); free(deg); { nomem(c); return EXIT_SYSTEM; } }
     for (int i = 0; i < max; i++) deg[i] = (unsigned char)(o->deg && m->q_revolute[i % n]);
     char msg[200];
     int blank = 1, got = line ? dh_parse_record(m, line, len, w->pts, max, deg, &blank, msg, sizeof msg) : 0;
     free(line);
     free(deg);
-    if (got < 0) { snprintf(c->err, sizeof c->err, "%s", msg); return 1; }
+    if (got < 0) { snprintf(c->err, sizeof c->err, "command line: %s", msg); return EXIT_RECORD; }
     if (got % n || got < 2 * n) {
-        snprintf(c->err, sizeof c->err, "traj needs two configurations at least (names or %d numbers each), got %d values", n, got);
-        return 1;
+        snprintf(c->err, sizeof c->err, "command line: traj needs two configurations at least (names or %d numbers each), got %d values", n, got);
+        return EXIT_RECORD;
     }
     int npts = got / n;
     for (int k = 0; k < npts; k++)
         for (int q = 0; q < n; q++) {
             double x = w->pts[(size_t)k * n + q];
-            if (!isfinite(x)) { snprintf(c->err, sizeof c->err, "point %d: q%d is not finite", k + 1, q + 1); return 1; }
+            if (!isfinite(x)) { snprintf(c->err, sizeof c->err, "command line: point %d: q%d is not finite", k + 1, q + 1); return EXIT_RECORD; }
             if (o->limits == LIMITS_IGNORE || !m->has_limit[q] || (x >= m->q_lo[q] && x <= m->q_hi[q])) continue;
-            char xs[40];
-            dhio_format(m->q_revolute[q] && o->deg ? x * 180 / M_PI : x, xs);
-            snprintf(c->err, sizeof c->err, "point %d: q%d = %s is outside its limits", k + 1, q + 1, xs);
-            if (o->limits == LIMITS_ERROR) return 1;
-            c->warn(c, c->err);
+            double u = m->q_revolute[q] && o->deg ? 180 / M_PI : 1;
+            char xs[40], lo[40], hi[40];
+            dhio_format(x * u, xs); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
+            snprintf(c->err, sizeof c->err, "command line: point %d: q%d = %s is outside its limits [%s, %s]", k + 1, q + 1, xs, lo, hi);
+            if (o->limits == LIMITS_ERROR) return EXIT_RECORD;
+            char wmsg[300];
+            snprintf(wmsg, sizeof wmsg, "warning: %s", c->err);
+            c->warn(c, wmsg);
         }
-    if (!(w->vel = calloc((size_t)npts * n, sizeof *w->vel))) return nomem(c);
+    if (!(w->vel = calloc((size_t)npts * n, sizeof *w->vel))) { nomem(c); return EXIT_SYSTEM; }
     dh_traj_points(&w->t, n, o->profile, w->pts, npts, o->time > 0 ? o->time : npts - 1, w->vel);
     return 0;
 }
@@ -103,7 +116,8 @@ static int run_traj(ctx *c)
 {
     const options *o = c->o;
     traj_ws *w = c->traj;
-    int n = c->m->nq;
+    int n = c->m->nq, st;
+    if (!o->fourier && (st = points(c))) return st;
     double T = w->t.duration;
     long N;
     double dt;

@@ -216,6 +216,26 @@ cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more informatio
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
 cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+# traj, regress, ident, observe (issue 12)
+cmd | - | traj tests/bad/good_limits.dh 0 0 | 1 | command line: traj needs two configurations at least (names or 2 numbers each), got 2 values
+cmd | - | traj tests/bad/good_limits.dh 0 0 foo 0 | 1 | command line: not a number or a configuration of limited: 'foo'
+cmd | - | traj tests/bad/good_limits.dh 0 0 2 0 --limits error | 1 | command line: point 2: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
+cmd | - | traj tests/bad/good_limits.dh --fourier 0 0 | 2 | tests/bad/good_limits.dh: traj --fourier takes no configurations
+cmd | - | traj tests/bad/good_limits.dh 0 0 1 1 --seed 3 | 2 | tests/bad/good_limits.dh: --seed applies with --fourier
+cmd | - | traj tests/bad/good_limits.dh 0 0 1 1 --period 3 | 2 | tests/bad/good_limits.dh: --harmonics and --period apply with --fourier
+cmd | - | traj tests/bad/good_limits.dh 0 0 1 1 --profile linear | 2 | dhsolve: --profile must be quintic, cubic or trapezoid, not 'linear'\nTry 'dhsolve --help' for more information.
+cmd | - | traj tests/bad/good_limits.dh --fourier --harmonics 0 | 2 | dhsolve: --harmonics needs a whole number >= 1, not '0'\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/bad/good_limits.dh 0 0 --profile cubic | 2 | dhsolve: --profile applies to traj only\nTry 'dhsolve --help' for more information.
+cmd | - | regress robots/planar2.dh --names 0 0 | 2 | dhsolve: regress --names takes no values
+cmd | - | regress robots/planar2.dh 0 0 0 0 0 | 1 | command line: expected 6 values, got 5
+cmd | tests/bad/ident_count_bad.txt | ident robots/planar2.dh | 1 | <stdin>:2: expected 8 values (q qd qdd tau), got 9
+cmd | - | ident robots/planar2.dh | 1 | <stdin>: 0 records for 6 base parameters: 6 at least
+cmd | - | ident robots/planar2.dh --holdout 1 | 2 | dhsolve: --holdout needs a fraction in (0, 1)
+cmd | tests/bad/derive_step_bad.txt | ident robots/planar2.dh --derive | 1 | <stdin>: --derive: record 2: t is not evenly spaced (step 0.01, mean 0.0133333)
+cmd | - | ident robots/planar2.dh --names | 2 | dhsolve: --names applies to regress only\nTry 'dhsolve --help' for more information.
+rec | tests/bad/observe_time_bad.txt | observe robots/planar2.dh | 1 | <stdin>:3: t does not increase
+cmd | - | observe robots/planar2.dh --gain 1,2,3 | 2 | robots/planar2.dh: --gain needs one positive number or 2 ('10' or '10,10,...'), not '1,2,3'
+cmd | - | observe tests/bad/good_limits.dh | 2 | tests/bad/good_limits.dh: observe: robot limited has no inertial data (no body lines)
 EOF
 }
 
