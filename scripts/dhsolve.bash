@@ -22,7 +22,7 @@ _dhsolve_help()
         help=$("$bin" --help 2>/dev/null)
         _dhsolve_cache_verbs=$(printf '%s\n' "$help" | awk '/^verbs:/ { v = 1; next } /^$/ { v = 0 } v && /^  [a-z]/ { print $1 }')
         _dhsolve_cache_opts=$(printf '%s\n' "$help" | grep -o -- '--[a-z][a-z-]*' | sort -u)
-        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve"
+        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve traj regress ident observe"
         _dhsolve_cache_bin=$bin
     fi
 }
@@ -63,6 +63,9 @@ _dhsolve()
         --limits) choices="warn error ignore" ;;
         --task) choices="x,y x,y,z x,y,z,rx,ry,rz" ;;
         --torque) choices="-" ;;
+        --profile) choices="quintic cubic trapezoid" ;;
+        --harmonics | --period | --holdout | --cutoff | --gain) return 0 ;;
+        --write) COMPREPLY=($(compgen -f -- "$val")); return 0 ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
             --steps | --every | --rate | --count | --channel | --listen | --lcm)
             return 0 ;;
@@ -87,6 +90,9 @@ _dhsolve()
             -f | --format | --pose | --frame | --limits | --task | --torque | --tol | --residual | \
                 --iterations | --restarts | --seed | --grid | --samples | --range | --dt | --time | --steps | \
                 --every | --rate | --count | --channel | --listen)
+                [[ ${words[i + 1]:-} == "=" ]] && ((i++))
+                ((i++)); continue ;;
+            --profile | --harmonics | --period | --holdout | --write | --cutoff | --gain)
                 [[ ${words[i + 1]:-} == "=" ]] && ((i++))
                 ((i++)); continue ;;
             =) ((i++)); continue ;;
