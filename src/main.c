@@ -608,12 +608,13 @@ static int run_record(ctx *c, const verb *v, const double *rec, const char *wher
                 S.deg_warned = 1;
                 break;
             }
-    if (c->o->limits != LIMITS_IGNORE && !v->lead)
+    /* q after a lead of plain values (observe's t); not after an ik target */
+    if (c->o->limits != LIMITS_IGNORE && v->lead >= 0)
         for (int q = 0; q < m->nq; q++) {
-            if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
+            if (!m->has_limit[q] || (rec[q0 + q] >= m->q_lo[q] && rec[q0 + q] <= m->q_hi[q])) continue;
             double u = (m->q_revolute[q] && c->o->deg) ? 180 / M_PI : 1;
             char x[40], lo[40], hi[40];
-            dhio_format(rec[q] * u, x); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
+            dhio_format(rec[q0 + q] * u, x); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
             if (c->o->limits == LIMITS_ERROR) {
                 record_msg(c, "%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
                 return 1;

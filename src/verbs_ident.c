@@ -82,7 +82,7 @@ static int eval_regress(ctx *c, const double *rec, dh_item *it)
 
 const verb verb_regress = { .name = "regress", .groups = 3, .eval = eval_regress, .setup = setup_reg,
     .run = run_names, .summary = "regressor Y (n x p) with tau = Y pi; --names the parameters",
-    .opts = OPT_VALUES | OPT_RIGID | OPT_NAMES | OPT_LCM | OPT_ECHO,
+    .opts = OPT_VALUES | OPT_RIGID | OPT_NAMES | OPT_LCM,
     .deg_groups = 3, .in = { "q", "qd", "qdd" }, .lcm_type = DHL_RECORD };
 
 /* ---- ident ---- */

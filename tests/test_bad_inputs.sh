@@ -236,6 +236,8 @@ cmd | - | ident robots/planar2.dh --names | 2 | dhsolve: --names applies to regr
 rec | tests/bad/observe_time_bad.txt | observe robots/planar2.dh | 1 | <stdin>:3: t does not increase
 cmd | - | observe robots/planar2.dh --gain 1,2,3 | 2 | robots/planar2.dh: --gain needs one positive number or 2 ('10' or '10,10,...'), not '1,2,3'
 cmd | - | observe tests/bad/good_limits.dh | 2 | tests/bad/good_limits.dh: observe: robot limited has no inertial data (no body lines)
+rec | tests/bad/observe_limits_bad.txt | observe robots/panda.dh --limits error | 1 | <stdin>:2: q4 = 0 is outside its limits [-3.0718, -0.0698]
+rec | tests/bad/observe_limits_bad.txt | observe robots/panda.dh | 0 | <stdin>:2: warning: q4 = 0 is outside its limits [-3.0718, -0.0698]
 EOF
 }
 
