@@ -383,7 +383,9 @@ static void check_options(const options *o, const verb *v, const verb *target)
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
-    if (o->time && o->steps) usage_error("give --time or --steps, not both");
+    /* traj: --time is the duration and --steps its division; sim: either */
+    if (o->time && o->steps && !(v->opts & OPT_TRAJ)) usage_error("give --time or --steps, not both");
+    if (o->dt && o->steps && (v->opts & OPT_TRAJ)) usage_error("traj: give --dt or --steps, not both");
     if (o->nvalues && !(allowed & OPT_VALUES)) usage_error("%s takes no values", name);
     if (!o->lcm && (o->channel || o->rate || o->quiet)) usage_error("--channel, --rate and --quiet apply with --lcm");
 }

@@ -76,6 +76,10 @@ tap.check(js[5]['q'] == [math.radians(30), math.radians(60)] and js[5]['qd'] == 
           'traj: the via point exactly; its velocity 0 where the slopes change sign', js[5])
 csv = run(['traj', robot('planar2'), 'qz', 'bent', '--steps', '4', '-f', 'csv', '--profile', 'trapezoid']).stdout.splitlines()
 tap.check(csv[0].split(',')[0] == 't' and len(csv) == 6, 'traj csv: t first, a header', csv[0])
+js = [json.loads(x) for x in run(['traj', robot('planar2'), 'qz', 'bent', '--time', '2', '--steps', '4', '-f', 'json']).stdout.splitlines()]
+tap.check([j['t'] for j in js] == [0, 0.5, 1, 1.5, 2], 'traj --time T --steps N: N equal steps over T', [j['t'] for j in js])
+p = run(['traj', robot('planar2'), 'qz', 'bent', '--dt', '0.1', '--steps', '4'], ok=False)
+tap.check(p.returncode == 2 and 'traj: give --dt or --steps, not both' in p.stderr, 'traj: --dt and --steps exclude each other', p.stderr)
 deg = rows(run(['traj', robot('planar2'), '0', '0', '30', '90', '--deg', '--steps', '2']).stdout)
 tap.check(np.allclose(deg[-1, :2], [30, 90], rtol=0, atol=1e-12), 'traj --deg: points and output in degrees', deg[-1])
 for name in ['ur5', 'panda', 'puma560']:
@@ -251,7 +255,11 @@ t0 = time.time()
 p = run(['ident', robot('ur5'), '--holdout', '0.1'], stdin=D)
 dt = time.time() - t0
 print('# ident ur5, 10^5 records: %.2f s' % dt)
-tap.check(dt < 4, 'ident on 10^5 records of the UR5: %.2f s (2 s target; 4 s bound for a loaded machine)' % dt, dt)
+if DHSOLVE.endswith('-san'):
+    tap.n += 1
+    print('ok %d - # SKIP ident on 10^5 records: %.2f s under the sanitizers, not timed' % (tap.n, dt))
+else:
+    tap.check(dt < 4, 'ident on 10^5 records of the UR5: %.2f s (2 s target; 4 s bound for a loaded machine)' % dt, dt)
 
 
 # ---- observe ----
