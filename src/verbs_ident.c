@@ -273,6 +273,140 @@ static int derive(ctx *c, double **rec, long *N)
     return 0;
 }
 
+/* a body's parameters x (m, h, I_O) <-> y, the entries of its pseudo-inertia
+ * J = [[tr(I_O)/2 1 - I_O, h], [h^T, m]] in an orthonormal basis of symmetric 4 x 4
+ * matrices (off-diagonal entries times sqrt 2): J >= 0 is physical consistency (mass,
+ * positive tensor, triangle inequality: Wensing, Kim and Slotine 2017), and the basis makes
+ * the frobenius norm of J the euclidean one of y */
+static void body_to_y(const double *x, double *y)
+{
+    const double r2 = sqrt(2.0);
+    y[0] = 0.5 * (-x[4] + x[5] + x[6]); y[1] = 0.5 * (x[4] - x[5] + x[6]); y[2] = 0.5 * (x[4] + x[5] - x[6]);
+    y[3] = x[0];
+    y[4] = -r2 * x[7]; y[5] = -r2 * x[8]; y[6] = -r2 * x[9];
+    y[7] = r2 * x[1]; y[8] = r2 * x[2]; y[9] = r2 * x[3];
+}
+
+static void body_from_y(const double *y, double *x)
+{
+    const double r2 = sqrt(2.0);
+    x[4] = y[1] + y[2]; x[5] = y[0] + y[2]; x[6] = y[0] + y[1];
+    x[0] = y[3];
+    x[7] = -y[4] / r2; x[8] = -y[5] / r2; x[9] = -y[6] / r2;
+    x[1] = y[7] / r2; x[2] = y[8] / r2; x[3] = y[9] / r2;
+}
+
+/* J of y, and back */
+static void y_to_J(const double *y, double *J)
+{
+    const double r2 = sqrt(2.0);
+    double t[16] = { y[0], y[4] / r2, y[5] / r2, y[7] / r2,
+                     y[4] / r2, y[1], y[6] / r2, y[8] / r2,
+                     y[5] / r2, y[6] / r2, y[2], y[9] / r2,
+                     y[7] / r2, y[8] / r2, y[9] / r2, y[3] };
+    memcpy(J, t, sizeof t);
+}
+
+static void J_to_y(const double *J, double *y)
+{
+    const double r2 = sqrt(2.0);
+    y[0] = J[0]; y[1] = J[5]; y[2] = J[10]; y[3] = J[15];
+    y[4] = r2 * J[1]; y[5] = r2 * J[2]; y[6] = r2 * J[6];
+    y[7] = r2 * J[3]; y[8] = r2 * J[7]; y[9] = r2 * J[11];
+}
+
+/* a point of {B pi = beta} whose bodies are physically consistent (pseudo-inertia >= 0;
+ * bodies seen only about z, a planar arm's, are left to the checks) and whose Jm, fv, fc
+ * are >= 0, by alternating projections in y from pi (at most 20000 rounds); 0, or 1 when
+ * none was found (pi then as found, the checks name the links).  allocates (--write only). */
+static int make_consistent(const dh_reg *reg, const dh_base *b, const double *beta, const unsigned char *planar,
+                           int nb, double *pi)
+{
+    int p = b->p, r = b->r, nd = p - r, ok = 0;
+    double *C = calloc((size_t)r * p, sizeof *C), *G = calloc((size_t)r * r, sizeof *G);
+    double *V = calloc((size_t)r * r, sizeof *V), *w = calloc((size_t)r, sizeof *w);
+    double *y = calloc((size_t)p, sizeof *y), *res = calloc(2 * (size_t)r, sizeof *res);
+    if (!C || !G || !V || !w || !y || !res) goto out;
+    /* C = B L^-1: beta of the parameters of each unit y */
+    for (int k = 0; k < p; k++) {
+        double e[10] = { 0 }, x[10];
+        const double *col = NULL;
+        int bi = k / 10;
+        if (bi < nb) { e[k % 10] = 1; body_from_y(e, x); col = x; }
+        for (int i = 0; i < r; i++) {
+            double s = 0;
+            for (int t = 0; t < (bi < nb ? 10 : 1); t++) {
+                int c = bi < nb ? 10 * bi + t : k;
+                double xv = bi < nb ? col[t] : 1, bij = b->col[i] == c;
+                for (int j = 0; j < nd && !bij; j++) if (b->col[r + j] == c) bij = b->K[(size_t)i * nd + j];
+                s += bij * xv;
+            }
+            C[(size_t)i * p + k] = s;
+        }
+    }
+    for (int i = 0; i < r; i++)
+        for (int k = 0; k < r; k++) {
+            double s = 0;
+            for (int t = 0; t < p; t++) s += C[(size_t)i * p + t] * C[(size_t)k * p + t];
+            G[i * r + k] = s;
+        }
+    if (dhe_sym_eigv(r, G, w, V)) goto out;
+    for (int bi = 0; bi < nb; bi++) body_to_y(pi + 10 * bi, y + 10 * bi);
+    for (int k = 10 * nb; k < p; k++) y[k] = pi[k];
+    for (int it = 0; it < 20000 && !ok; it++) {
+        /* onto the affine set: y -= C^T G^-1 (C y - beta) */
+        for (int i = 0; i < r; i++) {
+            double s = -beta[i];
+            for (int t = 0; t < p; t++) s += C[(size_t)i * p + t] * y[t];
+            res[i] = s;
+        }
+        for (int k = 0; k < r; k++) {
+            double s = 0;
+            for (int i = 0; i < r; i++) s += V[i * r + k] * res[i];
+            res[r + k] = w[k] > 0 ? s / w[k] : 0;
+        }
+        for (int i = 0; i < r; i++) {
+            double s = 0;
+            for (int k = 0; k < r; k++) s += V[i * r + k] * res[r + k];
+            res[i] = s;
+        }
+        for (int t = 0; t < p; t++) {
+            double s = 0;
+            for (int i = 0; i < r; i++) s += C[(size_t)i * p + t] * res[i];
+            y[t] -= s;
+        }
+        /* consistent here?  else onto the cones */
+        ok = 1;
+        for (int bi = 0; bi < nb; bi++) {
+            if (planar[bi]) continue;
+            double J[16], Q[16], e[4];
+            y_to_J(y + 10 * bi, J);
+            if (dhe_sym_eigv(4, J, e, Q)) goto out;
+            double big = fmax(fabs(e[3]), 1e-300);
+            if (e[0] >= -1e-12 * big) continue;
+            ok = 0;
+            for (int k = 0; k < 4; k++) e[k] = fmax(e[k], 1e-9 * big);
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < 4; j++) {
+                    double s = 0;
+                    for (int k = 0; k < 4; k++) s += Q[i * 4 + k] * e[k] * Q[j * 4 + k];
+                    J[i * 4 + j] = s;
+                }
+            J_to_y(J, y + 10 * bi);
+        }
+        for (int k = 10 * nb; k < p; k++) {
+            int kind;
+            dh_reg_link(reg, k, &kind);
+            if (kind < 3 && y[k] < 0) { ok = 0; y[k] = 0; }
+        }
+    }
+    for (int bi = 0; bi < nb; bi++) body_from_y(y + 10 * bi, pi + 10 * bi);
+    for (int k = 10 * nb; k < p; k++) pi[k] = y[k];
+out:
+    free(C); free(G); free(V); free(w); free(y); free(res);
+    return !ok;
+}
+
 /* --write: the parameters nearest the file's own pi0 that give the identified beta,
  * pi = pi0 + S^2 B^T (B S^2 B^T)^-1 (beta - B pi0) with beta = B pi and S the parameters'
  * sizes (below); a parameter that no record
@@ -281,7 +415,7 @@ static int derive(ctx *c, double **rec, long *N)
  * is written; the triangle inequality: a warning) and the file copied with new body and
  * drive lines.  0, or a status with
  * c->err (nothing written) */
-static int write_robot(ctx *c, const dh_base *b, const double *beta, long samples)
+static int write_robot(ctx *c, const dh_base *b, const double *beta, const double *sigma, long samples)
 {
     const dh_model *m = c->m;
     const dh_reg *reg = c->reg->r;
@@ -337,13 +471,54 @@ static int write_robot(ctx *c, const dh_base *b, const double *beta, long sample
             }
     }
     free(s2);
-    /* bodies back about their centres of mass, and checked */
     int nb = 0;
     size_t at = 0;
     for (int k = 0; k < p; k++) if (dh_reg_link(reg, k, NULL) >= 0) nb = k / 10 + 1;
-    double *bodies = calloc((size_t)nb * 10 + 1, sizeof *bodies);
+    double *bodies = calloc((size_t)nb * 11 + 1, sizeof *bodies);
     if (!bodies) { free(seen); snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
+    unsigned char *planar = (unsigned char *)(bodies + 10 * nb);
     static const int rc[6] = { 0, 4, 8, 1, 2, 5 };
+    /* never seen: the file's own tensor entry about the com, carried to the origin with the
+     * new mass and centre (B pi = beta does not involve it) */
+    for (int bi = 0; bi < nb; bi++) {
+        double *x = pi + 10 * bi, M = x[0], cc[3] = { 0, 0, 0 };
+        int l = dh_reg_link(reg, 10 * bi, NULL);
+        if (M > 0) for (int e = 0; e < 3; e++) cc[e] = x[1 + e] / M;
+        double c2 = cc[0] * cc[0] + cc[1] * cc[1] + cc[2] * cc[2];
+        double par[6] = { c2 - cc[0] * cc[0], c2 - cc[1] * cc[1], c2 - cc[2] * cc[2], -cc[0] * cc[1], -cc[0] * cc[2], -cc[1] * cc[2] };
+        for (int e = 0; e < 6; e++)
+            if (!seen[10 * bi + 4 + e]) x[4 + e] = m->inertia[9 * l + rc[e]] + M * par[e];
+        /* seen about z alone: a planar arm's body, a plane's tensor, not a solid's */
+        planar[bi] = !seen[10 * bi + 4] && !seen[10 * bi + 5];
+    }
+    if (make_consistent(reg, b, beta, planar, nb, pi)) {
+        /* no consistent bodies give beta exactly: the data (their noise) force otherwise.
+         * the bodies found are consistent: say how far their beta is, in sigma */
+        double *bw = calloc((size_t)r + 1, sizeof *bw), worst = 0;
+        int wi = 0;
+        if (bw) {
+            dh_base_of(b, pi, bw);
+            for (int i = 0; i < r; i++) {
+                double d = fabs(bw[i] - beta[i]) / fmax(sigma[i], 1e-300);
+                if (d > worst) { worst = d; wi = i; }
+            }
+            free(bw);
+            /* within 3 sigma the noise explains it: written, said; beyond, the data disagree */
+            snprintf(c->err, sizeof c->err, "%s--write: no physically consistent bodies give the identified base "
+                     "parameters exactly; the nearest found are %.3g sigma off (the farthest: base parameter %d, "
+                     "%s ...)%s", worst <= 3 ? "warning: " : "", worst, wi + 1, dh_reg_name(reg, b->col[wi]),
+                     worst <= 3 ? "; written" : "; nothing written");
+            if (worst > 3) {
+                free(bodies);
+                free(seen);
+                st = EXIT_RECORD;
+                goto done;
+            }
+            c->warn(c, c->err);
+            c->err[0] = 0;
+        }
+    }
+    /* bodies back about their centres of mass, and checked */
     for (int bi = 0; bi < nb; bi++) {
         const double *x = pi + 10 * bi;
         int l = dh_reg_link(reg, 10 * bi, NULL);
@@ -354,13 +529,12 @@ static int write_robot(ctx *c, const dh_base *b, const double *beta, long sample
         double par[6] = { c2 - cc[0] * cc[0], c2 - cc[1] * cc[1], c2 - cc[2] * cc[2], -cc[0] * cc[1], -cc[0] * cc[2], -cc[1] * cc[2] };
         o[0] = M;
         memcpy(o + 1, cc, sizeof cc);
-        for (int e = 0; e < 6; e++) {
-            /* never seen: the file's own tensor entry about the com */
-            o[4 + e] = seen[10 * bi + 4 + e] ? x[4 + e] - M * par[e] : m->inertia[9 * l + rc[e]];
-        }
+        /* a planar body's unseen entries: the file's, exactly (its zeros stay zeros) */
+        for (int e = 0; e < 6; e++)
+            o[4 + e] = planar[bi] && !seen[10 * bi + 4 + e] ? m->inertia[9 * l + rc[e]] : x[4 + e] - M * par[e];
         double I[9] = { o[4], o[7], o[8], o[7], o[5], o[9], o[8], o[9], o[6] }, w[3] = { 0, 0, 0 };
         dhe_sym_eig(3, I, w);
-        double tol = 1e-12 * fmax(1, fabs(w[2]));
+        double tol = 1e-9 * fmax(1e-12, fabs(w[2]));
         const char *why = M < 0 ? "a negative mass" : M == 0 && (x[1] != 0 || x[2] != 0 || x[3] != 0) ? "a first moment without mass"
                         : w[0] < -tol ? "an inertia tensor that is not positive semi-definite" : NULL;
         if (why && at < sizeof c->err)
@@ -482,7 +656,7 @@ static int run_ident(ctx *c)
     }
     for (int j = 0; j < n && held; j++) hrms[j] = sqrt(hrms[j] / held);
     st = report(c, &b, beta, sigma, cond, Nt, held, rms, hrms);
-    if (!st && o->write) st = write_robot(c, &b, beta, Nt);
+    if (!st && o->write) st = write_robot(c, &b, beta, sigma, Nt);
 done:
     free(rec);
     free(beta);

@@ -227,6 +227,28 @@ else:
     info = run(['info', out_file])
     tap.check(err < 1e-9 and info.returncode == 0,
               'ident --write: the file written for a hidden true UR5 predicts its held-out torques to %.1e' % err, err)
+# with torque noise: bodies a solid can have (the loader warns of nothing), giving the
+# identified base parameters exactly where such bodies exist, else within 3 sigma (a warning)
+for sig_n in [0.002, 0.05]:
+    Dn = rows(D)
+    Dn[:, 18:] += np.random.default_rng(3).normal(size=(len(Dn), 6)) * sig_n
+    out_file = os.path.join(tmp, 'ur5-noisy.dh')
+    p, rep = ident('ur5', Dn, ['--write', out_file])
+    if rep is None:
+        tap.check(False, 'ident --write, noise %g' % sig_n, p.stderr)
+        continue
+    meta = json.loads(run(['regress', out_file, '--names', '-f', 'json']).stdout)
+    pi_w = dict(zip(meta['names'], meta['pi']))
+    bw = np.array([sum(c * pi_w[k] for k, c in b['terms'].items()) for b in rep['base']])
+    bh = np.array([b['value'] for b in rep['base']])
+    sg = np.array([b['sigma'] for b in rep['base']])
+    off = np.abs(bw - bh) / sg
+    warned = 'no physically consistent bodies' in p.stderr
+    loads = run(['info', out_file], ok=False)
+    tap.check(loads.returncode == 0 and 'warning' not in loads.stderr and
+              (off.max() <= 3 if warned else (np.abs(bw - bh) <= 1e-9 * np.abs(bh).max()).all()),
+              'ident --write, torque noise %g N m: consistent bodies, base parameters %s (%.2g sigma)'
+              % (sig_n, 'within 3 sigma, said' if warned else 'exactly', off.max()), (p.stderr, loads.stderr))
 for name in ['puma560', 'planar2-remote', 'fivebar']:
     out_file = os.path.join(tmp, name + '.dh')
     D = run(['id', robot(name), '--echo'], stdin=run(['traj', robot(name), '--fourier', '--seed', '3', '--steps', '2000']).stdout).stdout
