@@ -830,15 +830,14 @@ int main(int argc, char **argv)
         else if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
         else if (status && status < EXIT_SIGNAL) { dh_out_flush(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     }
-    if (!streams) {
-    } else if (o.nvalues) {
+    if (streams && o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
         char *line = dh_join_values(o.values, o.nvalues, &len);
         if (!line) die(EXIT_SYSTEM, "out of memory");
         status = parse_and_run(&c, line, len, "command line", NULL) ? EXIT_RECORD : 0;
         free(line);
-    } else status = stream_stdin(&c);
+    } else if (streams) status = stream_stdin(&c);
     if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
     if (dh_out_flush(&out)) write_failed();
