@@ -628,7 +628,7 @@ static int run_ident(ctx *c)
         goto done;
     }
     id = dh_ident_alloc(m, r, &b);
-    beta = calloc(2 * (size_t)b.r + 2 * (size_t)n + DH_MAX_Q * 0 + 1, sizeof *beta);
+    beta = calloc(2 * (size_t)b.r + 2 * (size_t)n + 1, sizeof *beta);
     if (!id || !beta) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
     double *sigma = beta + b.r, *rms = sigma + b.r, *hrms = rms + n, tau[DH_MAX_Q], cond;
     for (long k = 0; k < Nt; k++) {
