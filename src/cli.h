@@ -51,6 +51,16 @@ typedef struct {
     int rot, links, analytic;   /* enum dh_rot (0: none); A_i; enum dh_rot (0: none) */
     int view, html;             /* draw: enum dh_view; an HTML page of the records */
     const char *size;           /* draw: "W" or "WxH" pixels */
+    /* traj, regress, ident, observe (verbs_traj.c, verbs_ident.c) */
+    int profile;            /* traj: enum dh_profile */
+    int fourier, harmonics; /* traj --fourier: harmonics (0: default 5) */
+    double period;          /* traj --fourier: s (0: default 10) */
+    int names;              /* regress --names */
+    double holdout;         /* ident: fraction of the records kept for validation (0: none) */
+    const char *write;      /* ident: robot file to write */
+    int derive;             /* ident: records t q tau, rates by a zero-phase filter */
+    double cutoff;          /* ident --derive: the filter's cut-off, Hz (0: a tenth of the rate) */
+    const char *gain;       /* observe: "K" or "K1,...,Kn" (NULL: default) */
     char **values;
     int nvalues;
 } options;
@@ -66,6 +76,9 @@ typedef int (*verb_setup_fn)(ctx *c);
 typedef int (*verb_run_fn)(ctx *c);
 
 #define DH_MAX_ITEMS 16
+/* what a verb with both run and eval returns from run to have main stream its records
+ * (regress: --names is a run, records are a stream) */
+#define RUN_STREAM (-1)
 
 /* the options beyond the common ones (--format, --deg, --limits, --keep-going,
  * --unbuffered) that apply to a verb: its row's opts bits; main.c's option table names
@@ -89,6 +102,10 @@ enum {
     OPT_ROT = 1 << 15,          /* --rot --links (fk) */
     OPT_ANALYTIC = 1 << 16,     /* --analytic (jac) */
     OPT_DRAW = 1 << 17,         /* --view --size --html (draw) */
+    OPT_TRAJ = 1 << 18,         /* --profile --fourier --harmonics --period (and --dt --time --steps) */
+    OPT_NAMES = 1 << 19,        /* --names */
+    OPT_IDENT = 1 << 20,        /* --holdout --write --derive --cutoff */
+    OPT_GAIN = 1 << 21,         /* --gain */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -117,6 +134,9 @@ struct dh_ws_dyn;           /* verbs_dyn.c */
 struct dh_ws_ik;            /* verbs_ik.c */
 struct dh_ws_scan;          /* verbs_scan.c */
 struct dh_ws_pose;          /* verbs_pose.c */
+struct dh_ws_traj;          /* verbs_traj.c */
+struct dh_ws_reg;           /* verbs_ident.c */
+struct dh_ws_obs;           /* verbs_observe.c */
 
 struct ctx {
     const dh_model *m;
@@ -132,6 +152,9 @@ struct ctx {
     struct dh_ws_ik *ik;
     struct dh_ws_scan *scan;
     struct dh_ws_pose *pose;
+    struct dh_ws_traj *traj;
+    struct dh_ws_reg *reg;
+    struct dh_ws_obs *obs;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -171,5 +194,7 @@ extern const verb verb_draw;
 int pose_setup(ctx *c);
 int pose_fk_items(ctx *c, dh_item *it);
 int pose_jac_items(ctx *c, dh_item *it);
+extern const verb verb_traj;
+extern const verb verb_regress, verb_ident, verb_observe;
 
 #endif

@@ -64,6 +64,7 @@ static const verb *const verbs[] = {
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
     &verb_draw,
+    &verb_traj, &verb_regress, &verb_ident, &verb_observe,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -124,6 +125,15 @@ static int help(void)
          "      --view V       draw: iso (default), front, side, top or all (four panels)\n"
          "      --size WxH     draw: picture size in pixels (default 640x480, all 1000x760)\n"
          "      --html         draw: one html page that plays the records on stdin\n"
+         "      --profile P    traj: quintic (default), cubic or trapezoid; --time T (default\n"
+         "                     1 s a segment), --dt H (default 0.01) or --steps N\n"
+         "      --fourier      traj: excitation, --harmonics H (5) --period T (10 s) --seed S\n"
+         "      --names        regress: the parameter names, one a line\n"
+         "      --holdout F    ident: the last fraction F of the records for validation\n"
+         "      --write FILE   ident: a robot file with the identified bodies and drives\n"
+         "      --derive       ident: records t q tau; qd, qdd from a zero-phase low-pass\n"
+         "                     (--cutoff HZ, default a tenth of the sampling rate)\n"
+         "      --gain K       observe: observer gain, 1/s, one or one a joint (default 10)\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -188,9 +198,9 @@ static const opt_spec opt_table[] = {
     { "--tol", NULL, K_TOL, F(tol), OPT_TOL, NULL, NULL, 0, 0, "ik's tolerance is --residual" },
     { "--task", NULL, K_TASK, F(task), OPT_TASK, NULL, NULL, 0, 0, NULL },
     { "--limits", NULL, K_CHOICE, F(limits), 0, "warn|error|ignore", "--limits must be warn, error or ignore, not '%s'", 0, 0, NULL },
-    { "--dt", NULL, K_POSITIVE, F(dt), OPT_SIM, NULL, NULL, 0, 0, NULL },
-    { "--time", NULL, K_POSITIVE, F(time), OPT_SIM, NULL, NULL, 0, 0, NULL },
-    { "--steps", NULL, K_COUNT, F(steps), OPT_SIM, NULL, NULL, 0, 0, NULL },
+    { "--dt", NULL, K_POSITIVE, F(dt), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--time", NULL, K_POSITIVE, F(time), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--steps", NULL, K_COUNT, F(steps), OPT_SIM | OPT_TRAJ, NULL, NULL, 0, 0, NULL },
     { "--every", NULL, K_COUNT, F(every), OPT_SIM, NULL, NULL, 0, 0, NULL },
     { "--torque", NULL, K_STRING, F(torque), OPT_SIM, NULL, NULL, 0, 0, NULL },
     { "--lcm", NULL, K_LCM, F(lcm_url), OPT_LCM, NULL, NULL, 0, 0, NULL },
@@ -208,6 +218,17 @@ static const opt_spec opt_table[] = {
       "--view must be iso, front, side, top or all, not '%s'", 0, 0, NULL },
     { "--size", NULL, K_STRING, F(size), OPT_DRAW, NULL, NULL, 0, 0, NULL },
     { "--html", NULL, K_FLAG, F(html), OPT_DRAW, NULL, NULL, 0, 0, NULL },
+    { "--profile", NULL, K_CHOICE, F(profile), OPT_TRAJ, "quintic|cubic|trapezoid",
+      "--profile must be quintic, cubic or trapezoid, not '%s'", 0, 0, NULL },
+    { "--fourier", NULL, K_FLAG, F(fourier), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--harmonics", NULL, K_WHOLE, F(harmonics), OPT_TRAJ, NULL, NULL, 1, 1000, NULL },
+    { "--period", NULL, K_POSITIVE, F(period), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
+    { "--names", NULL, K_FLAG, F(names), OPT_NAMES, NULL, NULL, 0, 0, NULL },
+    { "--holdout", NULL, K_POSITIVE, F(holdout), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--write", NULL, K_STRING, F(write), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--derive", NULL, K_FLAG, F(derive), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--cutoff", NULL, K_POSITIVE, F(cutoff), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--gain", NULL, K_STRING, F(gain), OPT_GAIN, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -380,7 +401,9 @@ static void check_options(const options *o, const verb *v, const verb *target)
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
-    if (o->time && o->steps) usage_error("give --time or --steps, not both");
+    /* traj: --time is the duration and --steps its division; sim: either */
+    if (o->time && o->steps && !(v->opts & OPT_TRAJ)) usage_error("give --time or --steps, not both");
+    if (o->dt && o->steps && (v->opts & OPT_TRAJ)) usage_error("traj: give --dt or --steps, not both");
     if (o->nvalues && !(allowed & OPT_VALUES)) usage_error("%s takes no values", name);
     if (!o->lcm && (o->channel || o->rate || o->quiet)) usage_error("--channel, --rate and --quiet apply with --lcm");
 }
@@ -624,12 +647,13 @@ static int run_record(ctx *c, const verb *v, const double *rec, const char *wher
     const dh_model *m = c->m;
     int q0 = v->lead ? S.lead : 0;
     if (c->nvals >= q0 + m->nq) angles_hook(c, rec + q0, where);
-    if (c->o->limits != LIMITS_IGNORE && !v->lead)
+    /* q after a lead of plain values (observe's t); not after an ik target */
+    if (c->o->limits != LIMITS_IGNORE && v->lead >= 0)
         for (int q = 0; q < m->nq; q++) {
-            if (!m->has_limit[q] || (rec[q] >= m->q_lo[q] && rec[q] <= m->q_hi[q])) continue;
+            if (!m->has_limit[q] || (rec[q0 + q] >= m->q_lo[q] && rec[q0 + q] <= m->q_hi[q])) continue;
             double u = (m->q_revolute[q] && c->o->deg) ? 180 / M_PI : 1;
             char x[40], lo[40], hi[40];
-            dhio_format(rec[q] * u, x); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
+            dhio_format(rec[q0 + q] * u, x); dhio_format(m->q_lo[q] * u, lo); dhio_format(m->q_hi[q] * u, hi);
             if (c->o->limits == LIMITS_ERROR) {
                 record_msg(c, "%s: q%d = %s is outside its limits [%s, %s]\n", where, q + 1, x, lo, hi);
                 return 1;
@@ -828,7 +852,8 @@ int main(int argc, char **argv)
     if (v == &verb_serve) {
         if (o.nvalues != 1) usage_error("serve: usage: dhsolve serve ROBOT VERB --lcm[=URL]");
         target = find_verb(o.values[0]);
-        if (!target || !target->eval || target->groups < 1 || target->lead)
+        /* observe's lead is the state's t */
+        if (!target || !target->eval || target->groups < 1 || (target->lead && target != &verb_observe))
             usage_error("serve: '%s' is not a verb that answers joint values", o.values[0]);
         o.lcm = 1;
     }
@@ -845,20 +870,23 @@ int main(int argc, char **argv)
     setup(&c, v, target);
     if (!target) catch_stops();     /* serve catches its own */
 
-    int status = 0;
+    int status = 0, streams = !v->run;
     if (v->run) {
         status = v->run(&c);
+        /* regress: --names is a run, its records a stream */
+        if (status == RUN_STREAM) { status = 0; streams = 1; }
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
-        if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
+        else if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
         else if (status && status < EXIT_SIGNAL) { flush_out(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
-    } else if (o.nvalues) {
+    }
+    if (streams && o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */
         size_t len;
         char *line = dh_join_values(o.values, o.nvalues, &len);
         if (!line) die(EXIT_SYSTEM, "out of memory");
         status = parse_and_run(&c, line, len, "command line", NULL) ? EXIT_RECORD : 0;
         free(line);
-    } else status = stream_stdin(&c);
+    } else if (streams) status = stream_stdin(&c);
     if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
     flush_out(&out);
