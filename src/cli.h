@@ -40,6 +40,10 @@ typedef struct {
     int singular_only;      /* scan */
     char **ranges;          /* scan: the --range arguments, qI=LO:HI */
     int nranges;
+    /* ik --all, ik --track (verbs_ik_all.c) */
+    int track, wrap;        /* --track: the nearest branch each record; --wrap: every turn */
+    double jump;            /* --track: a larger step is reported (0: default) */
+    const char *from;       /* --track: the named configuration it starts from */
     /* LCM (lcmio.c, verbs_serve.c) */
     int lcm, quiet;         /* --lcm: publish every record; --quiet: not on stdout */
     const char *lcm_url;    /* NULL: $LCM_DEFAULT_URL, else LCM's default */
@@ -109,6 +113,7 @@ typedef struct {
 struct dh_ws_dyn;           /* verbs_dyn.c */
 struct dh_ws_ik;            /* verbs_ik.c */
 struct dh_ws_scan;          /* verbs_scan.c */
+struct dh_ws_ika;           /* verbs_ik_all.c */
 
 struct ctx {
     const dh_model *m;
@@ -123,6 +128,7 @@ struct ctx {
     struct dh_ws_dyn *dyn;
     struct dh_ws_ik *ik;
     struct dh_ws_scan *scan;
+    struct dh_ws_ika *ika;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -150,5 +156,11 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+
+/* ik --all and ik --track (verbs_ik_all.c): ik's setup ends in setup_ik_all (which sets
+ * ctx.ika for them), and its eval, once the target and seed are read, hands over to
+ * eval_ik_all when ctx.ika is set */
+int setup_ik_all(ctx *c);
+int eval_ik_all(ctx *c, const dh_frame *target, const double *seed, dh_item *items);
 
 #endif

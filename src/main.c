@@ -88,7 +88,7 @@ static int help(void)
     puts("\noptions:\n"
          "  -f, --format FMT   pretty, plain, csv or json (pretty on a terminal, else plain)\n"
          "      --deg          revolute joint values (and rates) in degrees, in and out\n"
-         "      --all          fk: every link frame, then the tool\n"
+         "      --all          fk: every link frame, then the tool; ik: every solution in closed form\n"
          "      --frame F      jac, rank: 'base' (default) or 'tool' axes\n"
          "      --tol X        rank: relative singular value tolerance (default 1e-10)\n"
          "      --task ROWS    rank: task rows, e.g. 'x,y' or 'x,y,z,rx,ry,rz'\n"
@@ -108,6 +108,10 @@ static int help(void)
          "      --iterations N ik: iterations per start (default 200)\n"
          "      --restarts N   ik: random starts after the seed and named configurations (50)\n"
          "      --seed N       ik, scan: random generator seed (default 1)\n"
+         "      --wrap         ik --all: every turn of a solution inside the limits, not one a branch\n"
+         "      --track        ik: each record the solution nearest the previous answer\n"
+         "      --jump X       ik --track: report a step beyond X rad (default 0.5)\n"
+         "      --from CONF    ik --track: start from the named configuration (default: the seed, else 0)\n"
          "      --grid N       scan: N points per coordinate (default: 1000 random samples)\n"
          "      --samples N    scan: N seeded random samples\n"
          "      --range qI=LO:HI  scan: range of coordinate I (default its limits)\n"
@@ -193,6 +197,10 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--track", NULL, K_FLAG, F(track), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--wrap", NULL, K_FLAG, F(wrap), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--jump", NULL, K_POSITIVE, F(jump), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--from", NULL, K_STRING, F(from), OPT_IK, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

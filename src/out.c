@@ -212,6 +212,10 @@ static int json_item(dh_out *o, const dh_item *it)
         return puts_(o, "]");
     }
     case DH_ITEM_STRING: return dh_out_json_string(o, it->s);
+    case DH_ITEM_STRINGS:
+        if (puts_(o, "[")) return -1;
+        for (int k = 0; k < it->rows; k++) if ((k && puts_(o, ",")) || dh_out_json_string(o, it->ss[k])) return -1;
+        return puts_(o, "]");
     default: return scalar(o, it);
     }
 }
@@ -275,6 +279,12 @@ static int pretty_item(dh_out *o, const dh_item *it)
     case DH_ITEM_STRING:
         snprintf(b, sizeof b, "%s = %s\n", it->key, it->s);
         return puts_(o, b);
+    case DH_ITEM_STRINGS:
+        snprintf(b, sizeof b, "%s =%s\n", it->key, it->rows ? "" : " none");
+        if (puts_(o, b)) return -1;
+        for (int k = 0; k < it->rows; k++)
+            if (puts_(o, "  ") || puts_(o, it->ss[k]) || puts_(o, "\n")) return -1;
+        return 0;
     default:
         snprintf(b, sizeof b, "%s = ", it->key);
         return puts_(o, b) || scalar(o, it) || puts_(o, "\n");

@@ -21,7 +21,8 @@ enum dh_item_kind {
     DH_ITEM_NUMBER,
     DH_ITEM_INT,
     DH_ITEM_BOOL,
-    DH_ITEM_STRING      /* json and pretty only */
+    DH_ITEM_STRING,     /* json and pretty only */
+    DH_ITEM_STRINGS     /* rows strings at ss (json: a list; pretty: one a line; plain, csv: none) */
 };
 
 typedef struct {
@@ -32,6 +33,7 @@ typedef struct {
     double x;
     long i;
     const char *s;
+    const char *const *ss;  /* DH_ITEM_STRINGS */
 } dh_item;
 
 /* how many numbers an item holds (a list's too; a string none) */

@@ -54,7 +54,7 @@ static int setup_ik(ctx *c)
     if (o->residual > 0) w->io.tol = o->residual;
     if (o->seed >= 0) w->io.seed = (unsigned long long)o->seed;
     w->pose_n = pose_values(o->pose);
-    return 0;
+    return setup_ik_all(c);
 }
 
 /* the target of a record; nonzero with c->err when it is not a pose */
@@ -115,6 +115,7 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
         }
         seed = w->seed;
     }
+    if (c->ika) return eval_ik_all(c, &t, seed, it);
     dh_ik_result r;
     dh_ik_solve(m, &t, seed, &w->io, w->ik, w->q, &r);
     if (!r.ok) {
@@ -149,5 +150,5 @@ static int eval_ik(ctx *c, const double *rec, dh_item *it)
 /* a record: the target, then optionally a seed q */
 const verb verb_ik = { .name = "ik", .groups = 1, .eval = eval_ik, .setup = setup_ik,
     .summary = "joint values for a tool pose (fk's 16 numbers [+ seed q]): q ok residual iterations",
-    .opts = OPT_VALUES | OPT_TASK | OPT_IK | OPT_SEED | OPT_LCM, .lead = LEAD_POSE, .optional = 1,
+    .opts = OPT_VALUES | OPT_TASK | OPT_IK | OPT_SEED | OPT_LCM | OPT_ALL, .lead = LEAD_POSE, .optional = 1,
     .deg_groups = 1, .in = { "q" }, .deg_out = { "q" }, .lcm_type = DHL_RECORD };
