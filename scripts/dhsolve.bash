@@ -64,7 +64,7 @@ _dhsolve()
         --task) choices="x,y x,y,z x,y,z,rx,ry,rz" ;;
         --torque) choices="-" ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
-            --steps | --every | --rate | --count | --channel | --listen | --lcm)
+            --steps | --every | --rate | --count | --channel | --listen | --lcm | --jump | --from)
             return 0 ;;
         --range) ;;
     esac
@@ -86,7 +86,7 @@ _dhsolve()
         case $w in
             -f | --format | --pose | --frame | --limits | --task | --torque | --tol | --residual | \
                 --iterations | --restarts | --seed | --grid | --samples | --range | --dt | --time | --steps | \
-                --every | --rate | --count | --channel | --listen)
+                --every | --rate | --count | --channel | --listen | --jump | --from)
                 [[ ${words[i + 1]:-} == "=" ]] && ((i++))
                 ((i++)); continue ;;
             =) ((i++)); continue ;;

@@ -88,6 +88,16 @@ static void move(const dh_ika *a, int i, double t, const double x[3], double y[3
     for (int k = 0; k < 3; k++) y[k] += a->p[i][k];
 }
 
+/* the point x moved about axis i by the rotation R (its transpose: the inverse move) */
+static void move_by(const dh_ika *a, int i, const double R[9], int inverse, const double x[3], double y[3])
+{
+    double r[3];
+    sub(x, a->p[i], r);
+    if (inverse) mulvt(R, r, y);
+    else mulv(R, r, y);
+    for (int k = 0; k < 3; k++) y[k] += a->p[i][k];
+}
+
 /* the part of x perpendicular to the unit w */
 static void perp(const double w[3], const double x[3], double y[3])
 {
@@ -474,8 +484,8 @@ static int solve_ur(const dh_ika *a, const xf *g, const double *hint, double out
             double phi = sp1(u0, ex, ey);
             /* the point of axis 4 through E2 E3 = h E6^-1 E5^-1 */
             double t[3], s[3];
-            move(a, 4, -t5[j], a->p[3], s);
-            move(a, 5, -th6, s, t);
+            move_by(a, 4, R5, 1, a->p[3], s);
+            move_by(a, 5, R6, 1, s, t);
             mulv(Rh, t, s);
             for (int k = 0; k < 3; k++) t[k] = s[k] + ph[k];
             double u[3], v[3], dd[3], t3[2];

@@ -208,7 +208,7 @@ cmd | - | rank tests/bad/good_limits.dh 0 0 --task x,w | 2 | dhsolve: bad --task
 cmd | - | fk tests/bad/good_limits.dh 0 0 --limits=maybe | 2 | dhsolve: --limits must be warn, error or ignore, not 'maybe'\nTry 'dhsolve --help' for more information.
 cmd | - | jac tests/bad/good_limits.dh 0 0 --frame=world | 2 | dhsolve: --frame must be 'base' or 'tool', not 'world'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
-cmd | - | jac tests/bad/good_limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
+cmd | - | jac tests/bad/good_limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk and ik only\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --tol applies to rank and scan only\nTry 'dhsolve --help' for more information.
 cmd | - | info tests/bad/good_limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
@@ -216,6 +216,18 @@ cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more informatio
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
 cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+# ik --all, ik --track (issue 14)
+rec | tests/bad/ik_all_bad.txt | ik robots/ur5.dh --all | 1 | <stdin>:2: the last row of T is not 0 0 0 1
+rec | tests/bad/ik_all_bad.txt | ik robots/ur5.dh --track | 1 | <stdin>:2: the last row of T is not 0 0 0 1
+rec | tests/bad/ik_all_bad.txt | ik robots/ur5.dh --all --keep-going | 1 | <stdin>:2: the last row of T is not 0 0 0 1
+cmd | - | ik robots/panda.dh --all | 2 | robots/panda.dh: ik --all: no closed form for 7 coordinates: a redundant arm has a family of solutions for a pose, not a list (use ik with a seed)
+cmd | - | ik tests/bad/good_limits.dh --track | 2 | tests/bad/good_limits.dh: ik --track: no closed form for 2 coordinates: --all needs six joints and a whole pose
+cmd | - | ik robots/ur5.dh --wrap | 2 | robots/ur5.dh: --wrap applies to ik --all
+cmd | - | ik robots/ur5.dh --all --track | 2 | robots/ur5.dh: give ik --all or ik --track, not both
+cmd | - | ik robots/ur5.dh --all -f csv | 2 | robots/ur5.dh: ik --all: the count of columns changes with the record; use plain or json
+cmd | - | ik robots/ur5.dh --track --from nowhere | 2 | robots/ur5.dh: --from: no configuration 'nowhere' in the robot file
+cmd | - | ik robots/ur5.dh --jump 0 | 2 | dhsolve: --jump needs a positive number, not '0'\nTry 'dhsolve --help' for more information.
+cmd | - | fk robots/ur5.dh 0 0 0 0 0 0 --track | 2 | dhsolve: --track applies to ik only\nTry 'dhsolve --help' for more information.
 EOF
 }
 
