@@ -10,7 +10,8 @@
 #define GEOM_EPS 1e-9       /* axes meet / are parallel: relative to the arm length, or sin */
 #define SAME_EPS 1e-7       /* two solutions are one */
 #define POLISH_STEPS 6
-#define SING_EPS 1e-6       /* a free angle: sqrt of the rounding of a squared sine */
+#define SING_EPS 1e-7       /* an angle from acos near 1: the sqrt of the rounding of c */
+#define FREE_EPS 1e-10      /* a direction from the pose this short is the axis itself */
 
 /* how the first three joints are found */
 enum { POS_PLANAR = 1, POS_MEET12, POS_UR };
@@ -110,9 +111,12 @@ static void perp(const double w[3], const double x[3], double y[3])
 /* 1: the angle about w taking u to v (their parts across w) */
 static double sp1(const double w[3], const double u[3], const double v[3])
 {
-    double c[3];
-    cross(u, v, c);
-    return atan2(dot(w, c), dot(u, v) - dot(w, u) * dot(w, v));
+    /* the parts across w first: u.v - (w.u)(w.v) loses them when both lie near w */
+    double up[3], vp[3], c[3];
+    perp(w, u, up);
+    perp(w, v, vp);
+    cross(up, vp, c);
+    return atan2(dot(w, c), dot(up, vp));
 }
 
 /* |cos| a little beyond 1 from rounding is the touching case; beyond that none */
@@ -143,8 +147,8 @@ static int sp3(const double w[3], const double u[3], const double v[3], double d
     return 2;
 }
 
-/* 4: the angles about w with d . (R u) = h */
-static int sp4(const double w[3], const double u[3], const double d[3], double h, double t[2])
+/* 4: the angles about w with d . (R u) = h; snap: a touching pair (to the rounding) is one */
+static int sp4(const double w[3], const double u[3], const double d[3], double h, int snap, double t[2])
 {
     double up[3], wu[3];
     perp(w, u, up);
@@ -155,7 +159,7 @@ static int sp4(const double w[3], const double u[3], const double d[3], double h
     double c = C / r;
     if (!clamp_cos(&c)) return 0;
     double t0 = atan2(B, A), phi = acos(c);
-    if (phi < SING_EPS || phi > M_PI - SING_EPS) phi = phi < 1 ? 0 : M_PI;
+    if (snap && (phi < SING_EPS || phi > M_PI - SING_EPS)) phi = phi < 1 ? 0 : M_PI;
     t[0] = t0 + phi;
     t[1] = t0 - phi;
     return 2;
@@ -175,22 +179,31 @@ static int sp2(const double a[3], const double b[3], const double x[3], const do
     if (g2 < -1e-7 * sx) return 0;
     double g = g2 > 0 ? sqrt(g2) : 0, axb[3];
     cross(a, b, axb);
+    /* y on axis a (so z too): the wrist is aligned, ta is free and one pair is left.
+     * asked of y, the pose, whose part across a is z's: g, a square root, is known to
+     * ~1e-8 only */
+    double yp[3];
+    perp(a, y, yp);
+    double yy = dot(y, y), ypp = dot(yp, yp);
+    /* near it |z across a|^2 = den (be^2 + g^2) = |y across a|^2 gives g to the last bits */
+    if (ypp < 1e-6 * yy) {
+        g2 = ypp / den - be * be;
+        g = g2 > 0 ? sqrt(g2) : 0;
+    }
+    if (ypp <= FREE_EPS * FREE_EPS * yy) {
+        double Ra[9], zr[3];
+        ta[0] = hint_a;
+        rot(a, -hint_a, Ra);
+        mulv(Ra, y, zr);
+        tb[0] = sp1(b, x, zr);
+        return 1;
+    }
     int n = 0;
     for (int s = 0; s < 2; s++) {
         double gs = s ? -g : g, z[3];
         for (int k = 0; k < 3; k++) z[k] = al * a[k] + be * b[k] + gs * axb[k];
         tb[n] = sp1(b, x, z);
-        double zp[3];
-        perp(a, z, zp);
-        /* z on axis a (to the rounding that sqrt makes of g2 = 0): the wrist is aligned,
-         * ta is free */
-        if (dot(zp, zp) <= SING_EPS * SING_EPS * sx) {
-            double Ra[9], zr[3];
-            ta[n] = hint_a;
-            rot(a, -hint_a, Ra);
-            mulv(Ra, y, zr);
-            tb[n] = sp1(b, x, zr);
-        } else ta[n] = sp1(a, z, y);
+        ta[n] = sp1(a, z, y);
         n++;
         if (g == 0) break;
     }
@@ -367,7 +380,7 @@ static int solve_sph(const dh_ika *a, const xf *g, const double *hint, double ou
         double r[3], w1[3], t1[2];
         sub(gw, a->p[0], r);
         sub(a->c, a->p[0], w1);
-        int k1 = sp4(a->w[0], r, a->u0, dot(a->u0, w1), t1);
+        int k1 = sp4(a->w[0], r, a->u0, dot(a->u0, w1), 1, t1);
         for (int i = 0; i < k1; i++) {
             double t[3], u[3], v[3], d[3], t3[2];
             move(a, 0, t1[i], gw, t);
@@ -446,7 +459,7 @@ static int solve_ur(const dh_ika *a, const xf *g, const double *hint, double out
     /* joints 2-4 keep the height of the point of axes 5 and 6 along u0 */
     sub(gw, a->p[0], r);
     sub(a->c, a->p[0], w1);
-    int k1 = sp4(a->w[0], r, u0, dot(u0, w1), t1), n = 0;
+    int k1 = sp4(a->w[0], r, u0, dot(u0, w1), 1, t1), n = 0;
     for (int i = 0; i < k1; i++) {
         double th1 = -t1[i], R1[9], Rh[9], ph[3], d[3];
         /* h = E1^-1 g */
@@ -455,19 +468,38 @@ static int solve_ur(const dh_ika *a, const xf *g, const double *hint, double out
         sub(g->p, a->p[0], d);
         mulvt(R1, d, ph);
         for (int k = 0; k < 3; k++) ph[k] += a->p[0][k];
-        /* joint 5: the height of axis 6 along u0 */
-        double y6[3], t5[2];
+        /* joint 5: the height of axis 6 along u0.  a height fixes q5 near the wrist
+         * singularity to ~1e-8 only; whether the wrist is aligned comes from the pose
+         * itself: x = Rh^T u0 = R6^T R5^T u0 lies on axis 6 just then (q6 free) */
+        double y6[3], t5[2], x[3], xp[3];
         mulv(Rh, a->w[5], y6);
-        int k5 = sp4(a->w[4], a->w[5], u0, dot(u0, y6), t5);
+        mulvt(Rh, u0, x);
+        perp(a->w[5], x, xp);
+        int aligned = norm(xp) < FREE_EPS;
+        int k5 = sp4(a->w[4], a->w[5], u0, dot(u0, y6), aligned, t5);
+        if (aligned && k5 == 2 && t5[0] == t5[1]) k5 = 1;
+        if (!aligned && k5 == 2 && fabs(t5[0] - t5[1]) < 2e-3) {
+            /* near it the pair's half-gap from |x across axis 6| = k |sin(t5 - t0)|, k
+             * its rate at the middle t0: linear there, where the height is flat */
+            double t0 = 0.5 * (t5[0] + t5[1]), R0[9], v[3], dv[3], dvp[3];
+            rot(a->w[4], t0, R0);
+            mulvt(R0, u0, v);
+            cross(a->w[4], v, dv);
+            perp(a->w[5], dv, dvp);
+            double k = norm(dvp);
+            if (k > 1e-12) {
+                double s = fmin(norm(xp) / k, 1), ph = asin(s);
+                t5[0] = t0 + ph;
+                t5[1] = t0 - ph;
+            }
+        }
         for (int j = 0; j < k5; j++) {
-            /* joint 6: R6 (Rh^T u0) = R5^T u0 */
-            double R5[9], x[3], y[3], xp[3], yp[3], th6;
+            /* joint 6: R6 (Rh^T u0) = R5^T u0; the direction of x's part across axis 6
+             * holds even where t5 is known to ~1e-8 */
+            double R5[9], y[3], th6;
             rot(a->w[4], t5[j], R5);
-            mulvt(Rh, u0, x);
             mulvt(R5, u0, y);
-            perp(a->w[5], x, xp);
-            perp(a->w[5], y, yp);
-            if (norm(xp) < SING_EPS || norm(yp) < SING_EPS) th6 = hint ? hint[5] * a->coef[5] : 0;
+            if (aligned) th6 = hint ? hint[5] * a->coef[5] : 0;
             else th6 = sp1(a->w[5], x, y);
             /* the sum of joints 2-4: R234 = Rh R6^T R5^T */
             double R6[9], R234[9], e[3] = { 1, 0, 0 }, ex[3], ey[3];

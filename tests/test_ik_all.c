@@ -47,6 +47,10 @@ static double pose_dist(const dh_frame *a, const dh_frame *b)
     return d;
 }
 
+/* how near the configuration must be found: near a singular set the pose fixes the
+ * ill-conditioned split (q4 - q6 near q5 = 0) only to the rounding over the distance */
+static double found_tol = 1e-9;
+
 typedef struct { int poses, generic, found, eight, labels, back, nan, numeric, outside, match; double worst; } stats;
 
 /* the numeric ik (Levenberg-Marquardt, src/ik.c) from 48 random starts: every solution it
@@ -94,7 +98,7 @@ static int check_pose(const dh_model *m, dh_ika *a, dh_kin *k, const double *q, 
     int found = 0, distinct = 1;
     for (int i = 0; i < s.count; i++) {
         for (int j = 0; j < 6; j++) if (!isfinite(s.q[i][j])) st->nan++;
-        if (turn_dist(s.q[i], q) < 1e-9) found = 1;
+        if (turn_dist(s.q[i], q) < found_tol) found = 1;
         dh_fk(m, s.q[i], k);
         double d = pose_dist(&k->tool, &t);
         st->worst = fmax(st->worst, d);
@@ -282,6 +286,52 @@ static void test_singular_poses(void **state)
     singular("robots/arm6.dh", 2, 0, DH_SING_ELBOW);
 }
 
+/* near a singular set (q5, or q3 of the UR5 and arm6, from 1e-9 to 1e-3 rad): every solution back, no NaN, all 8 of
+ * a pose the generic one has, and the configuration found to 1e-13 / q5 (the pose fixes
+ * q4 - q6 to the rounding over the distance from the singular set) */
+static void near(const char *file, int joint, double value)
+{
+    dh_model *m = load(file);
+    assert_non_null(m);
+    char why[256];
+    dh_ika *a = dh_ika_alloc(m, why, sizeof why);
+    assert_non_null(a);
+    dh_kin *k = dh_kin_alloc(m);
+    unsigned long long seed = 9;
+    stats st = { 0 };
+    found_tol = fmax(1e-9, 1e-13 / value);
+    for (int p = 0; p < 30; p++) {
+        double q[6];
+        for (int i = 0; i < 6; i++) q[i] = urand(&seed, -2.5, 2.5);
+        q[joint] = value;
+        if (check_pose(m, a, k, q, 0, &st, file) < 1) {
+            st.nan++;
+            print_error("%s: no solution at %.17g %.17g %.17g %.17g %.17g %.17g\n", file, q[0], q[1], q[2], q[3], q[4], q[5]);
+        }
+    }
+    print_message("# %s, q%d = %g: %d poses, configuration found (to %.2g) %d, every solution back %d, "
+                  "worst |dT| %.2g\n", file, joint + 1, value, st.poses, found_tol, st.found, st.back, st.worst);
+    found_tol = 1e-9;
+    assert_int_equal(st.nan, 0);
+    assert_true(st.worst <= 1e-10);
+    assert_int_equal(st.found, st.poses);
+    dh_kin_free(k);
+    dh_ika_free(a);
+    dh_free(m);
+}
+
+static void test_near_singular(void **state)
+{
+    (void)state;
+    static const double v[] = { 1e-9, 1e-7, 5e-7, 1e-5, 1e-3 };
+    for (int i = 0; i < 5; i++) {
+        near("robots/ur5.dh", 4, v[i]);
+        near("robots/puma560.dh", 4, v[i]);
+        near("robots/ur5.dh", 2, v[i]);
+        near("robots/arm6.dh", 2, v[i]);
+    }
+}
+
 static void test_structures_refused(void **state)
 {
     (void)state;
@@ -322,6 +372,7 @@ int main(void)
         cmocka_unit_test(test_shipped_arms),
         cmocka_unit_test(test_random_arms),
         cmocka_unit_test(test_singular_poses),
+        cmocka_unit_test(test_near_singular),
         cmocka_unit_test(test_structures_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
