@@ -237,16 +237,25 @@ static void test_random_arms(void **state)
         }
 }
 
+/* a shipped arm, its structure and a kinematics workspace */
+static void open_arm(const char *file, dh_model **m, dh_ika **a, dh_kin **k)
+{
+    *m = load(file);
+    assert_non_null(*m);
+    char why[256];
+    *a = dh_ika_alloc(*m, why, sizeof why);
+    assert_non_null(*a);
+    *k = dh_kin_alloc(*m);
+}
+
 /* singular poses: every solution still fk's back, the configuration is found, no NaN,
  * fewer than 8, and the solution at q is labelled singular in that family */
 static void singular(const char *file, int joint, double value, int family)
 {
-    dh_model *m = load(file);
-    assert_non_null(m);
-    char why[256];
-    dh_ika *a = dh_ika_alloc(m, why, sizeof why);
-    assert_non_null(a);
-    dh_kin *k = dh_kin_alloc(m);
+    dh_model *m;
+    dh_ika *a;
+    dh_kin *k;
+    open_arm(file, &m, &a, &k);
     unsigned long long seed = 5;
     stats st = { 0 };
     int most = 0, labelled = 0;
@@ -291,12 +300,10 @@ static void test_singular_poses(void **state)
  * q4 - q6 to the rounding over the distance from the singular set) */
 static void near(const char *file, int joint, double value)
 {
-    dh_model *m = load(file);
-    assert_non_null(m);
-    char why[256];
-    dh_ika *a = dh_ika_alloc(m, why, sizeof why);
-    assert_non_null(a);
-    dh_kin *k = dh_kin_alloc(m);
+    dh_model *m;
+    dh_ika *a;
+    dh_kin *k;
+    open_arm(file, &m, &a, &k);
     unsigned long long seed = 9;
     stats st = { 0 };
     found_tol = fmax(1e-9, 1e-13 / value);
