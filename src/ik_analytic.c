@@ -3,6 +3,7 @@
 #include "ik.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -249,9 +250,14 @@ static int meet(const dh_ika *a, int i, int j, double pt[3])
     return nearest(a->p[i], a->w[i], a->p[j], a->w[j], pt) < GEOM_EPS * a->L;
 }
 
-static dh_ika *fail(dh_ika *a, char *why, size_t n, const char *msg, int i)
+/* NULL with why said, a freed */
+static dh_ika *fail(dh_ika *a, char *why, size_t n, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static dh_ika *fail(dh_ika *a, char *why, size_t n, const char *fmt, ...)
 {
-    snprintf(why, n, msg, i);
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, n, fmt, ap);
+    va_end(ap);
     dh_ika_free(a);
     return NULL;
 }
@@ -265,11 +271,11 @@ dh_ika *dh_ika_alloc(const dh_model *m, char *why, size_t n)
     if (m->nlink != 6 || m->nchain != 1)
         return fail(NULL, why, n, "no closed form: --all needs one chain of six links (this robot has %d links)", m->nlink);
     dh_ika *a = calloc(1, sizeof *a);
-    if (!a || !(a->k = dh_kin_alloc(m))) return fail(a, why, n, "out of memory%.0d", 0);
+    if (!a || !(a->k = dh_kin_alloc(m))) return fail(a, why, n, "out of memory");
     for (int i = 0; i < 6; i++) {
         int t = m->term_first[i];
         if (m->term_first[i + 1] - t != 1 || m->term_q[t] != i || m->term_coef[t] == 0)
-            return fail(a, why, n, "no closed form: link %d is not driven by q%d alone (a coupling)", i + 1);
+            return fail(a, why, n, "no closed form: link %d is not driven by q%d alone (a coupling)", i + 1, i + 1);
         a->coef[i] = m->term_coef[t];
         if (m->link_type[i] != DH_REVOLUTE && !(i == 2 && m->link_type[i] == DH_PRISMATIC))
             return fail(a, why, n, "no closed form: joint %d is not revolute (only joint 3 may slide)", i + 1);
@@ -310,7 +316,7 @@ dh_ika *dh_ika_alloc(const dh_model *m, char *why, size_t n)
         memcpy(a->c12, c12, sizeof c12);
         return a;
     }
-    if (a->prismatic3) return fail(a, why, n, "no closed form for this structure (general, joint %d prismatic)", 3);
+    if (a->prismatic3) return fail(a, why, n, "no closed form for this structure (general, joint 3 prismatic)");
     double P56[3];
     if (par23 && parallel(a->w[2], a->w[3]) && !par12 && meet(a, 4, 5, P56) && !parallel(a->w[4], a->u0)) {
         a->structure = DH_IKA_UR;
@@ -319,7 +325,7 @@ dh_ika *dh_ika_alloc(const dh_model *m, char *why, size_t n)
         return a;
     }
     return fail(a, why, n, "no closed form for this structure (general 6R: no spherical wrist, no three "
-                "parallel axes%.0d)", 0);
+                "parallel axes)");
 }
 
 void dh_ika_free(dh_ika *a)
