@@ -22,6 +22,7 @@ struct dh_ika {
     int prismatic3;             /* joint 3 slides (Stanford) */
     double w[6][3], p[6][3];    /* unit axis directions and a point of each, at q = 0 */
     double coef[6];             /* t_i = coef_i q_i */
+    double per[6];              /* the period of q_i: 2 pi / |coef_i| */
     double u0[3];               /* the parallel axes' direction (POS_PLANAR, POS_UR) */
     double sgn[6];              /* w_i . u0 (+1 or -1) for the parallel axes */
     double c[3];                /* wrist centre (axes 4 5 6), or the point of axes 5 and 6 (ur) */
@@ -277,6 +278,7 @@ dh_ika *dh_ika_alloc(const dh_model *m, char *why, size_t n)
         if (m->term_first[i + 1] - t != 1 || m->term_q[t] != i || m->term_coef[t] == 0)
             return fail(a, why, n, "no closed form: link %d is not driven by q%d alone (a coupling)", i + 1, i + 1);
         a->coef[i] = m->term_coef[t];
+        a->per[i] = 2 * M_PI / fabs(a->coef[i]);
         if (m->link_type[i] != DH_REVOLUTE && !(i == 2 && m->link_type[i] == DH_PRISMATIC))
             return fail(a, why, n, "no closed form: joint %d is not revolute (only joint 3 may slide)", i + 1);
     }
@@ -677,21 +679,22 @@ double dhu_max_abs_diff(int n, const double *a, const double *b)
 /* the value of a revolute coordinate moved by whole periods into (-per/2, per/2] */
 static double wrap_period(double x, double per)
 {
+    if (x > -per / 2 && x <= per / 2) return x;
     double y = x - per * floor(x / per + 0.5);
     if (y <= -per / 2) y += per;
     return y;
 }
 
-/* the distance of a and b modulo the periods of the revolute coordinates */
-static double turn_diff(const dh_model *m, const dh_ika *a, const double *x, const double *y)
+/* x and y (each within half a period of 0) one solution: within SAME_EPS, modulo the
+ * periods of the revolute coordinates */
+static int same(const dh_model *m, const dh_ika *a, const double *x, const double *y)
 {
-    double d = 0;
     for (int i = 0; i < 6; i++) {
-        double e = x[i] - y[i];
-        if (m->q_revolute[i]) e = wrap_period(e, 2 * M_PI / fabs(a->coef[i]));
-        d = fmax(d, fabs(e));
+        double d = fabs(x[i] - y[i]);
+        if (m->q_revolute[i] && d > a->per[i] / 2) d = a->per[i] - d;
+        if (!(d < SAME_EPS)) return 0;
     }
-    return d;
+    return 1;
 }
 
 int dh_ika_solve(const dh_model *m, dh_ika *a, const dh_frame *target, const double *hint,
@@ -710,7 +713,7 @@ int dh_ika_solve(const dh_model *m, dh_ika *a, const dh_frame *target, const dou
         double *q = s->q[s->count];
         for (int j = 0; j < 6; j++) {
             q[j] = th[i][j] / a->coef[j];
-            if (m->q_revolute[j]) q[j] = wrap_period(q[j], 2 * M_PI / fabs(a->coef[j]));
+            if (m->q_revolute[j]) q[j] = wrap_period(q[j], a->per[j]);
         }
         int ok = 1;
         for (int j = 0; j < 6; j++) ok &= isfinite(q[j]);
@@ -718,9 +721,9 @@ int dh_ika_solve(const dh_model *m, dh_ika *a, const dh_frame *target, const dou
         double r = polish(m, a, target, q, tol, &s->steps);
         if (!(r <= tol)) continue;
         for (int j = 0; j < 6; j++)
-            if (m->q_revolute[j]) q[j] = wrap_period(q[j], 2 * M_PI / fabs(a->coef[j]));
+            if (m->q_revolute[j]) q[j] = wrap_period(q[j], a->per[j]);
         int dup = 0;
-        for (int k = 0; k < s->count && !dup; k++) dup = turn_diff(m, a, s->q[k], q) < SAME_EPS;
+        for (int k = 0; k < s->count && !dup; k++) dup = same(m, a, s->q[k], q);
         if (dup) continue;
         s->residual[s->count] = r;
         label_at(m, a, &s->label[s->count], &s->sing[s->count]);
