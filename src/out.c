@@ -401,8 +401,9 @@ int dh_out_flush(dh_out *o)
         }
         w += (size_t)k;
     }
-    /* the record in the making (none at a record's end) moves to the front */
-    memmove(o->buf, o->buf + o->done, o->len - o->done);
+    /* the record in the making (none at a record's end) moves to the front; no buffer
+     * yet when a first record failed (memmove of NULL is undefined, even for 0 bytes) */
+    if (o->buf) memmove(o->buf, o->buf + o->done, o->len - o->done);
     o->len -= o->done;
     o->done = 0;
     o->nends = 0;
