@@ -4,7 +4,8 @@ fk | ik --all in a pipe on the shipped six-joint arms: the configuration that ma
 pose is among the solutions (1e-9 modulo a turn), every solution gives the pose back
 (every entry of T within 1e-10) by an independent standard-DH forward kinematics written
 here from the tables (UR5, Puma 560), and by dhsolve fk for the others; the plain and
-json layouts of the contract; labels against `dhsolve rank`'s singularity class; limits,
+json layouts of the contract; a modified-DH arm with a base and a tool; labels against
+`dhsolve rank`'s singularity class; limits,
 --wrap, --deg; --track along a circle through the UR5's workspace never jumps, and a
 jump or an unreachable record is reported; bad uses are errors."""
 import json
@@ -12,6 +13,7 @@ import math
 import os
 import random
 import subprocess
+import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.abspath(os.environ.get("DHSOLVE", os.path.join(ROOT, "dhsolve")))
@@ -206,6 +208,39 @@ lines = r.stdout.splitlines()
 check(r.returncode == 1 and lines[3].split()[:6] == lines[2].split()[:6] and lines[3].split()[6] == "0"
       and lines[4].split()[6] == "1" and "<stdin>:4: no solution: the pose is out of reach" in r.stderr,
       "--track: an unreachable record repeats the previous answer with ok 0, reported; the track goes on", r.stderr)
+
+# a modified-DH arm with a shoulder offset, a spherical wrist, a base and a tool: ortho-parallel
+MOD = """format 1
+robot modarm
+convention modified
+angles deg
+base tx 0.1 rz 20
+link 0.4   0     0    q1
+link 0.05  0.1   90   q2 + 10
+link 0.02  0.5   0    q3
+link 0.45  0.05  90   q4
+link 0     0    -90   q5
+link 0     0     90   q6
+tool t tz 0.1 rx 30
+"""
+with tempfile.TemporaryDirectory() as d:
+    path = os.path.join(d, "modarm.dh")
+    with open(path, "w") as f:
+        f.write(MOD)
+    rnd = random.Random(14)
+    qs = [[rnd.uniform(-math.pi, math.pi) for _ in range(6)] for _ in range(50)]
+    text = "".join(" ".join(repr(x) for x in q) + "\n" for q in qs)
+    T = [[float(x) for x in l.split()] for l in run(["fk", path], text).stdout.splitlines()]
+    r = run(["ik", path, "--all", "--format", "json"], "".join(" ".join(repr(x) for x in t) + "\n" for t in T))
+    js = [json.loads(l) for l in r.stdout.splitlines()]
+    found = sum(any(turn_dist(s, q) < 1e-9 for s in j["solutions"]) for j, q in zip(js, qs))
+    sols = [(s, i) for i, j in enumerate(js) for s in j["solutions"]]
+    back = [[float(x) for x in l.split()] for l in
+            run(["fk", path], "".join(" ".join(repr(x) for x in s) + "\n" for s, _ in sols)).stdout.splitlines()]
+    worst = max(max(abs(a - b) for a, b in zip(back[k], T[i])) for k, (_, i) in enumerate(sols))
+    check(len(js) == 50 and all(j["structure"] == "ortho-parallel" for j in js) and found == 50 and worst <= 1e-10,
+          f"modified-DH arm with base and tool: ortho-parallel, configuration found {found}/50, "
+          f"{len(sols)} solutions back within {worst:.2g}", r.stderr[:200])
 
 # ---- structures refused, and bad uses ----
 for robot, says in [("panda", "redundant"), ("planar2", "six joints")]:
