@@ -22,9 +22,11 @@
  *                    height of axis 6, q6 from axis 2, then a planar two-link problem.
  * anything else is "general" and has no closed form here.  up to 8 solutions; each is
  * polished by Newton steps on the pose error until it is below the tolerance, and kept only
- * when it gets there; two that agree to 1e-7 (modulo a turn) are one.  at a singularity a
- * free angle (q4 - q6 of an aligned wrist, q6 with q5 = 0 on a UR arm) takes the hint's
- * value, so the count falls (4 at a wrist singularity, 2 or 4 with the arm stretched).
+ * when it gets there; two that agree to 1e-7 (modulo a turn) are one.  on a singular set
+ * a free angle (q4 - q6 of an aligned wrist, q6 with q5 = 0 on a UR arm) takes the hint's
+ * value and the branch pair that meets there is one, so the count falls (7 or 6 of 8).
+ * near one, whether the wrist is aligned is asked of the pose (a direction across an
+ * axis), never of an angle found from a height or a square root, which hold to ~1e-8.
  */
 #ifndef DH_IK_ANALYTIC_H
 #define DH_IK_ANALYTIC_H
