@@ -71,7 +71,7 @@ _dhsolve()
         --harmonics | --period | --holdout | --cutoff | --gain) return 0 ;;
         --write) COMPREPLY=($(compgen -f -- "$val")); return 0 ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
-            --steps | --every | --rate | --count | --channel | --listen | --lcm)
+            --steps | --every | --rate | --count | --channel | --listen | --lcm | --jump | --from)
             return 0 ;;
         --range) ;;
     esac
@@ -93,7 +93,7 @@ _dhsolve()
         case $w in
             -f | --format | --pose | --frame | --limits | --task | --torque | --tol | --residual | \
                 --iterations | --restarts | --seed | --grid | --samples | --range | --dt | --time | --steps | \
-                --every | --rate | --count | --channel | --listen)
+                --every | --rate | --count | --channel | --listen | --jump | --from)
                 [[ ${words[i + 1]:-} == "=" ]] && ((i++))
                 ((i++)); continue ;;
             --profile | --harmonics | --period | --holdout | --write | --cutoff | --gain)

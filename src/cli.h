@@ -40,6 +40,10 @@ typedef struct {
     int singular_only;      /* scan */
     char **ranges;          /* scan: the --range arguments, qI=LO:HI */
     int nranges;
+    /* ik --all, ik --track (verbs_ik_all.c) */
+    int track, wrap;        /* --track: the nearest branch each record; --wrap: every turn */
+    double jump;            /* --track: a larger step is reported (0: default) */
+    const char *from;       /* --track: the named configuration it starts from */
     /* LCM (lcmio.c, verbs_serve.c) */
     int lcm, quiet;         /* --lcm: publish every record; --quiet: not on stdout */
     const char *lcm_url;    /* NULL: $LCM_DEFAULT_URL, else LCM's default */
@@ -137,6 +141,7 @@ struct dh_ws_pose;          /* verbs_pose.c */
 struct dh_ws_traj;          /* verbs_traj.c */
 struct dh_ws_reg;           /* verbs_ident.c */
 struct dh_ws_obs;           /* verbs_observe.c */
+struct dh_ws_ika;           /* verbs_ik_all.c */
 
 struct ctx {
     const dh_model *m;
@@ -155,6 +160,7 @@ struct ctx {
     struct dh_ws_traj *traj;
     struct dh_ws_reg *reg;
     struct dh_ws_obs *obs;
+    struct dh_ws_ika *ika;
     dhl *lcm;               /* LCM publisher, when --lcm */
     dh_out *out;            /* stdout */
     /* write one output record (run verbs); where names it in a message ("t = 0.5",
@@ -196,5 +202,11 @@ int pose_fk_items(ctx *c, dh_item *it);
 int pose_jac_items(ctx *c, dh_item *it);
 extern const verb verb_traj;
 extern const verb verb_regress, verb_ident, verb_observe;
+
+/* ik --all and ik --track (verbs_ik_all.c): ik's setup ends in setup_ik_all (which sets
+ * ctx.ika for them), and its eval, once the target and seed are read, hands over to
+ * eval_ik_all when ctx.ika is set */
+int setup_ik_all(ctx *c);
+int eval_ik_all(ctx *c, const dh_frame *target, const double *seed, dh_item *items);
 
 #endif
