@@ -405,7 +405,7 @@ static void check_options(const options *o, const verb *v, const verb *target)
         int n = verbs_with(s->verbs, list, sizeof list);
         const char *hint = s->hint && !strcmp(name, "ik") ? s->hint : NULL;
         /* an option most verbs take: say which one it is not for */
-        if (n + 2 >= (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
+        if (2 * n > (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");

@@ -49,6 +49,13 @@ static int setup_ik(ctx *c)
         return 1;
     }
     dh_task_name(w->io.task, c->task_name);
+    if (o->iterations > 0) w->io.max_iter = o->iterations;
+    if (o->restarts >= 0) w->io.restarts = o->restarts;
+    if (o->residual > 0) w->io.tol = o->residual;
+    if (o->seed >= 0) w->io.seed = (unsigned long long)o->seed;
+    w->pose_n = pose_values(o->pose);
+    /* --all and --track refuse what they cannot solve before anything is said */
+    if (setup_ik_all(c)) return 1;
     /* a pose target whose rows the task leaves out is not matched there, and ok does not
      * cover them: say so once a stream, unless the rows were chosen (--task, --pose position) */
     if (w->io.task != DH_TASK_ALL && !o->task && o->pose != POSE_POSITION && c->warn) {
@@ -59,12 +66,7 @@ static int setup_ik(ctx *c)
                  strchr(rows, ' ') ? "are" : "is");
         c->warn(c, msg);
     }
-    if (o->iterations > 0) w->io.max_iter = o->iterations;
-    if (o->restarts >= 0) w->io.restarts = o->restarts;
-    if (o->residual > 0) w->io.tol = o->residual;
-    if (o->seed >= 0) w->io.seed = (unsigned long long)o->seed;
-    w->pose_n = pose_values(o->pose);
-    return setup_ik_all(c);
+    return 0;
 }
 
 /* the target of a record; nonzero with c->err when it is not a pose */

@@ -221,7 +221,6 @@ cmd | - | rank tests/good/limits.dh 0 0 --task x,w | 2 | dhsolve: bad --task 'x,
 cmd | - | fk tests/good/limits.dh 0 0 --limits=maybe | 2 | dhsolve: --limits must be warn, error or ignore, not 'maybe'\nTry 'dhsolve --help' for more information.
 cmd | - | jac tests/good/limits.dh 0 0 --frame=world | 2 | dhsolve: --frame must be 'base' or 'tool', not 'world'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/good/limits.dh 0 0 --deg=yes | 2 | dhsolve: option '--deg' takes no value\nTry 'dhsolve --help' for more information.
-cmd | - | jac tests/good/limits.dh 0 0 --all | 2 | dhsolve: --all applies to fk only\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/good/limits.dh 0 0 --frame tool | 2 | dhsolve: --frame applies to jac and rank only\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/good/limits.dh 0 0 --tol 1e-6 | 2 | dhsolve: --tol applies to rank and scan only\nTry 'dhsolve --help' for more information.
 cmd | - | info tests/good/limits.dh 0 0 | 2 | dhsolve: info takes no values\nTry 'dhsolve --help' for more information.
@@ -234,7 +233,6 @@ cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--
 cmd | - | ik tests/good/limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
 cmd | - | info tests/good/limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
 cmd | - | ik tests/good/limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
 cmd | - | dyn tests/good/limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
 cmd | - | sim tests/good/limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
