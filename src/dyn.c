@@ -51,6 +51,7 @@
 #include "dyn.h"
 #include "kin.h"
 #include "la.h"
+#include "vec.h"
 
 struct dh_dyn {
     int n, nlink, nchain, nj;
@@ -88,17 +89,6 @@ struct dh_dyn {
     double h, sv[4];        /* revolute step 2^-10; sin h, 1 - cos h, sin 2h, 1 - cos 2h */
     dhe_ws *la;             /* the LDLT's storage beyond DHE_SMALL coordinates */
 };
-
-const char *dh_dyn_strerror(int err)
-{
-    switch (err) {
-    case DH_DYN_OK: return "ok";
-    case DH_DYN_SINGULAR: return "mass matrix is not positive definite";
-    case DH_DYN_NONFINITE: return "result is not finite";
-    case DH_DYN_NODATA: return "no inertial data";
-    }
-    return "unknown error";
-}
 
 /* does link l's joint variable contain q_k */
 static int link_uses(const dh_model *m, int l, int k)
@@ -265,9 +255,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
                 w->jof[l] = j;
                 w->jlink[j] = l;
                 w->jpri[j] = m->link_type[l] == DH_PRISMATIC;
-                /* the frame before the link (standard) or the link's own (modified), as in
-                 * dh_jac_point */
-                w->jaxis[j] = m->convention == DH_MODIFIED ? l : l == m->chain_first[c] ? -1 : l - 1;
+                w->jaxis[j] = dh_axis_frame(m, l);
                 j++;
                 moved = 1;
             }
@@ -289,29 +277,6 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     return w;
 }
 
-/* ---- small vectors ---- */
-
-static inline double dot3(const double *a, const double *b)
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-/* o = a x b; o may alias neither */
-static inline void cross3(const double *a, const double *b, double *restrict o)
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-/* o += a x b */
-static inline void cross3_add(const double *a, const double *b, double *restrict o)
-{
-    o[0] += a[1] * b[2] - a[2] * b[1];
-    o[1] += a[2] * b[0] - a[0] * b[2];
-    o[2] += a[0] * b[1] - a[1] * b[0];
-}
-
 /* the twist of joint j seen at the point X for a unit joint rate: (axis, velocity of X);
  * a prismatic joint only translates */
 static inline void joint_twist(const dh_dyn *w, int j, const double X[3], double t[6])
@@ -323,7 +288,7 @@ static inline void joint_twist(const dh_dyn *w, int j, const double X[3], double
     } else {
         double r[3] = { X[0] - P[0], X[1] - P[1], X[2] - P[2] };
         memcpy(t, z, 3 * sizeof(double));
-        cross3(z, r, t + 3);
+        dhu_cross3(z, r, t + 3);
     }
 }
 
@@ -524,7 +489,7 @@ static void mass_of(const dh_model *m, dh_dyn *w, int rigid, double *D)
                 /* d_ij = S_i . F_j for i <= j, both about O */
                 const double *Fn = w->Fn + 3 * j, *Ff = w->Ff + 3 * j;
                 for (int i = w->jfirst[c]; i <= j; i++)
-                    couple_pair(m, w, i, j, dot3(w->tw + 6 * i, Fn) + dot3(w->tw + 6 * i + 3, Ff), D);
+                    couple_pair(m, w, i, j, dhu_dot3(w->tw + 6 * i, Fn) + dhu_dot3(w->tw + 6 * i + 3, Ff), D);
             }
         mirror(n, D);
     }
@@ -597,8 +562,8 @@ static void stencil_turn(const dh_dyn *w, const double *z, const double *x, doub
 {
     const double s1 = w->sv[0], v1 = w->sv[1], s2 = w->sv[2], v2 = w->sv[3], d = 12 * w->h;
     double a[3], b[3];
-    cross3(z, x, a);
-    cross3(z, a, b);
+    dhu_cross3(z, x, a);
+    dhu_cross3(z, a, b);
     for (int r = 0; r < 3; r++) {
         double p1 = x[r] + s1 * a[r] + v1 * b[r], m1 = x[r] - s1 * a[r] + v1 * b[r];
         double p2 = x[r] + s2 * a[r] + v2 * b[r], m2 = x[r] - s2 * a[r] + v2 * b[r];
@@ -626,7 +591,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         const double *Ff = w->Ff + 3 * l;
         double nP[3];
         memcpy(nP, w->Fn + 3 * l, sizeof nP);
-        cross3_add(OP, Ff, nP);
+        dhu_cross3_add(OP, Ff, nP);
         double *dF = w->dF + 6 * l;
         if (!pri) {
             stencil_turn(w, z, nP, dF);
@@ -634,7 +599,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         } else {
             /* slid by t = +-hs z: the moment about P gains t x f, linear in t */
             double zf[3];
-            cross3(z, Ff, zf);
+            dhu_cross3(z, Ff, zf);
             for (int r2 = 0; r2 < 3; r2++) {
                 double sp = nP[r2] + hs * zf[r2], sm = nP[r2] - hs * zf[r2];
                 dF[r2] = (sp - sm) / (2 * hs);
@@ -649,7 +614,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         double M = w->cm[j], h[3], J[6];
         {
             const double *hO = w->ch + 3 * j, *JO = w->cJ + 6 * j, *d = OP;
-            double hd = 2 * dot3(hO, d), dd = dot3(d, d);
+            double hd = 2 * dhu_dot3(hO, d), dd = dhu_dot3(d, d);
             J[0] = JO[0] + hd - 2 * hO[0] * d[0] + M * (dd - d[0] * d[0]);
             J[1] = JO[1] + hd - 2 * hO[1] * d[1] + M * (dd - d[1] * d[1]);
             J[2] = JO[2] + hd - 2 * hO[2] * d[2] + M * (dd - d[2] * d[2]);
@@ -668,12 +633,12 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
                     double Jx[3] = { R[3 * r], R[3 * r + 1], R[3 * r + 2] };
                     symv(J, Jx, RJ + 3 * r);   /* row r of R J (J symmetric) */
                 }
-                sJ[0][k] = dot3(RJ, R);
-                sJ[1][k] = dot3(RJ + 3, R + 3);
-                sJ[2][k] = dot3(RJ + 6, R + 6);
-                sJ[3][k] = dot3(RJ, R + 3);
-                sJ[4][k] = dot3(RJ, R + 6);
-                sJ[5][k] = dot3(RJ + 3, R + 6);
+                sJ[0][k] = dhu_dot3(RJ, R);
+                sJ[1][k] = dhu_dot3(RJ + 3, R + 3);
+                sJ[2][k] = dhu_dot3(RJ + 6, R + 6);
+                sJ[3][k] = dhu_dot3(RJ, R + 3);
+                sJ[4][k] = dhu_dot3(RJ, R + 6);
+                sJ[5][k] = dhu_dot3(RJ + 3, R + 6);
             }
             for (int r = 0; r < 3; r++) dh[r] = stencil5(sh[r], w->h);
             for (int r = 0; r < 6; r++) dJ[r] = stencil5(sJ[r], w->h);
@@ -688,7 +653,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
                 double smp[2];
                 for (int k = 0; k < 2; k++) {
                     double t[3] = { (k ? -hs : hs) * z[0], (k ? -hs : hs) * z[1], (k ? -hs : hs) * z[2] };
-                    double ht = 2 * dot3(h, t), tt = dot3(t, t);
+                    double ht = 2 * dhu_dot3(h, t), tt = dhu_dot3(t, t);
                     int a = ia[e], b = ib[e];
                     smp[k] = J[e] + (a == b ? ht + M * tt : 0) - (h[a] * t[b] + t[a] * h[b]) - M * t[a] * t[b];
                 }
@@ -701,10 +666,10 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         double *dF = w->dF + 6 * l;
         if (!w->jpri[l]) {     /* twist (z_l, u_l) on the moved inertia: (J z + h x u, z x h) */
             symv(dJ, zl, dF);
-            cross3_add(dh, ul, dF);
-            cross3(zl, dh, dF + 3);
+            dhu_cross3_add(dh, ul, dF);
+            dhu_cross3(zl, dh, dF + 3);
         } else {                /* twist (0, z_l): (h x z, M z), M does not change */
-            cross3(dh, zl, dF);
+            dhu_cross3(dh, zl, dF);
             dF[3] = dF[4] = dF[5] = 0;
         }
     }
@@ -718,7 +683,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             const double *S = w->S + 6 * i;
             for (int l = i; l < j2; l++) {
                 const double *dF = w->dF + 6 * l;
-                double v = dot3(S, dF) + dot3(S + 3, dF + 3);
+                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
                 Dd[i * nj + l] += vj * v;
                 Pv[i * nj + j] += v * vd[l];
                 if (l != i) Pv[l * nj + j] += v * vd[i];
@@ -733,7 +698,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             const double *S = w->S + 6 * i;
             for (int l = i; l < j2; l++) {
                 const double *dF = w->dF + 6 * l;
-                double v = dot3(S, dF) + dot3(S + 3, dF + 3);
+                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
                 if (w->simple) U[i * n + l] = v;
                 else couple_pair(m, w, i, l, cf * v, U);
             }
@@ -774,8 +739,8 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
             const double *P = w->jp + 3 * j, *O = w->O + 3 * m->link_chain[w->jlink[j]], M = w->cm[j];
             double h[3] = { hO[0] + M * (O[0] - P[0]), hO[1] + M * (O[1] - P[1]), hO[2] + M * (O[2] - P[2]) };
             double a[3], b[3], smp[4];
-            cross3(z, h, a);
-            cross3(z, a, b);
+            dhu_cross3(z, h, a);
+            dhu_cross3(z, a, b);
             for (int k = 0; k < 4; k++) {
                 double s = w->sv[k < 2 ? 0 : 2], v = w->sv[k < 2 ? 1 : 3];
                 if (k & 1) s = -s;
@@ -914,12 +879,12 @@ static void rnea_of(const dh_model *m, dh_dyn *w, const double *qd, const double
             if (j >= 0) {
                 const double *z = w->jz + 3 * j, *P = w->jp + 3 * j;
                 double r[3] = { P[0] - X[0], P[1] - X[1], P[2] - X[2] }, wr[3];
-                cross3_add(al, r, a);
-                cross3(om, r, wr);
-                cross3_add(om, wr, a);
+                dhu_cross3_add(al, r, a);
+                dhu_cross3(om, r, wr);
+                dhu_cross3_add(om, wr, a);
                 memcpy(X, P, sizeof X);
                 double v = w->vd[j], acc = w->vdd[j], wz[3];
-                cross3(om, z, wz);
+                dhu_cross3(om, z, wz);
                 if (!w->jpri[j]) {
                     for (int e = 0; e < 3; e++) {
                         al[e] += z[e] * acc + wz[e] * v;
@@ -933,14 +898,14 @@ static void rnea_of(const dh_model *m, dh_dyn *w, const double *qd, const double
             const double *cl = w->lc + 3 * l, *I = w->lI + 6 * l, ml = m->mass[l];
             double r[3] = { cl[0] - X[0], cl[1] - X[1], cl[2] - X[2] }, ac[3], wr[3], Iw[3];
             memcpy(ac, a, sizeof ac);
-            cross3_add(al, r, ac);
-            cross3(om, r, wr);
-            cross3_add(om, wr, ac);
+            dhu_cross3_add(al, r, ac);
+            dhu_cross3(om, r, wr);
+            dhu_cross3_add(om, wr, ac);
             double *fl = w->lf + 3 * l, *nl = w->ln + 3 * l;
             fl[0] = ml * ac[0]; fl[1] = ml * ac[1]; fl[2] = ml * ac[2];
             symv(I, al, nl);
             symv(I, om, Iw);
-            cross3_add(om, Iw, nl);
+            dhu_cross3_add(om, Iw, nl);
         }
         /* inwards: F and N (about Y) of the links beyond */
         double F[3] = { 0, 0, 0 }, N[3] = { 0, 0, 0 }, Y[3];
@@ -950,15 +915,15 @@ static void rnea_of(const dh_model *m, dh_dyn *w, const double *qd, const double
                 const double *cl = w->lc + 3 * l, *fl = w->lf + 3 * l, *nl = w->ln + 3 * l;
                 double r[3] = { cl[0] - Y[0], cl[1] - Y[1], cl[2] - Y[2] };
                 for (int e = 0; e < 3; e++) { F[e] += fl[e]; N[e] += nl[e]; }
-                cross3_add(r, fl, N);
+                dhu_cross3_add(r, fl, N);
             }
             int j = w->jof[l];
             if (j < 0) continue;
             const double *P = w->jp + 3 * j;
             double d[3] = { Y[0] - P[0], Y[1] - P[1], Y[2] - P[2] };
-            cross3_add(d, F, N);
+            dhu_cross3_add(d, F, N);
             memcpy(Y, P, sizeof Y);
-            w->tv[j] = dot3(w->jz + 3 * j, w->jpri[j] ? F : N);
+            w->tv[j] = dhu_dot3(w->jz + 3 * j, w->jpri[j] ? F : N);
         }
     }
     memset(tau, 0, sizeof(double) * w->n);

@@ -46,9 +46,6 @@ enum dh_dyn_err {
     DH_DYN_NODATA = 3       /* the model lacks inertial data (dh_dyn_check says what) */
 };
 
-/* a short lower-case message for an enum dh_dyn_err code */
-const char *dh_dyn_strerror(int err);
-
 /* 0 when the model has what dynamics needs; otherwise DH_DYN_NODATA and msg names what is
  * missing (no body lines at all, or the coordinates that move no mass, no inertia and no
  * motor inertia, so that D would be singular at every q). msg may be NULL. */

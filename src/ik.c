@@ -1,6 +1,6 @@
-/* ik.c - Levenberg-Marquardt inverse kinematics inside the joint limits, with restarts;
- * geometric singularity classes of six-joint arms. */
+/* ik.c - Levenberg-Marquardt inverse kinematics inside the joint limits, with restarts. */
 #include "ik.h"
+#include "la.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -11,7 +11,7 @@ struct dh_ik {
     dh_kin *k;
     double *J;              /* (6 x nq) */
     double *Jt;             /* (6 x nq) task rows, frozen columns zeroed */
-    double *A;              /* (max(6, nq)^2) normal matrix, then its Cholesky factor */
+    double *A;              /* (max(6, nq)^2) normal matrix */
     double *y;              /* (max(6, nq)) */
     double *q, *qn, *dq, *qbest, *qstart;   /* (nq) */
     int *frozen;            /* (nq) */
@@ -76,35 +76,6 @@ void dhu_pose_error(const dh_frame *t, const dh_frame *f, double e[6])
             Re[3 * i + j] = t->R[3 * i] * f->R[3 * j] + t->R[3 * i + 1] * f->R[3 * j + 1] + t->R[3 * i + 2] * f->R[3 * j + 2];
     }
     dhu_rot_log(Re, e + 3);
-}
-
-/* A (n x n, symmetric positive definite) x = b by Cholesky, in place: A is overwritten by
- * its factor, b by x. returns 1 when A is not positive definite. */
-static int chol_solve(int n, double *A, double *b)
-{
-    for (int j = 0; j < n; j++) {
-        double d = A[j * n + j];
-        for (int k = 0; k < j; k++) d -= A[j * n + k] * A[j * n + k];
-        if (!(d > 0)) return 1;
-        d = sqrt(d);
-        A[j * n + j] = d;
-        for (int i = j + 1; i < n; i++) {
-            double s = A[i * n + j];
-            for (int k = 0; k < j; k++) s -= A[i * n + k] * A[j * n + k];
-            A[i * n + j] = s / d;
-        }
-    }
-    for (int i = 0; i < n; i++) {
-        double s = b[i];
-        for (int k = 0; k < i; k++) s -= A[i * n + k] * b[k];
-        b[i] = s / A[i * n + i];
-    }
-    for (int i = n - 1; i >= 0; i--) {
-        double s = b[i];
-        for (int k = i + 1; k < n; k++) s -= A[k * n + i] * b[k];
-        b[i] = s / A[i * n + i];
-    }
-    return 0;
 }
 
 double dh_arm_length(const dh_model *m)
@@ -202,7 +173,7 @@ static int lm_step(int m, int n, const double *Jt, const double *e, double lam, 
             A[i * m + i] += lam;
             y[i] = e[i];
         }
-        if (chol_solve(m, A, y)) return 1;
+        if (dhe_spd_solve(m, A, y, y, NULL)) return 1;   /* m <= 6: the stack path */
         for (int k = 0; k < n; k++) {
             double s = 0;
             for (int i = 0; i < m; i++) s += Jt[i * n + k] * y[i];
@@ -221,8 +192,7 @@ static int lm_step(int m, int n, const double *Jt, const double *e, double lam, 
             for (int r = 0; r < m; r++) s += Jt[r * n + i] * e[r];
             y[i] = s;
         }
-        if (chol_solve(n, A, y)) return 1;
-        memcpy(w->dq, y, sizeof(double) * (size_t)n);
+        if (dhe_spd_solve(n, A, y, w->dq, NULL)) return 1;   /* n < m <= 6 */
     }
     return 0;
 }
@@ -306,38 +276,6 @@ static void wrap(const dh_model *m, dh_ik *w, double *q)
     }
 }
 
-/* eigenvalues of the symmetric A (d x d, overwritten) by cyclic Jacobi rotations, into w */
-static void sym_eig(int d, double *A, double *ev)
-{
-    for (int sweep = 0; sweep < 50; sweep++) {
-        double off = 0, diag = 0;
-        for (int i = 0; i < d; i++) {
-            diag += A[i * d + i] * A[i * d + i];
-            for (int j = i + 1; j < d; j++) off += A[i * d + j] * A[i * d + j];
-        }
-        if (off <= 1e-32 * diag || off == 0) break;
-        for (int p = 0; p < d; p++)
-            for (int r = p + 1; r < d; r++) {
-                double apr = A[p * d + r];
-                if (apr == 0) continue;
-                double th = (A[r * d + r] - A[p * d + p]) / (2 * apr);
-                double t = (th >= 0 ? 1 : -1) / (fabs(th) + sqrt(th * th + 1));
-                double c = 1 / sqrt(t * t + 1), s = t * c;
-                for (int k = 0; k < d; k++) {   /* columns p, r */
-                    double akp = A[k * d + p], akr = A[k * d + r];
-                    A[k * d + p] = c * akp - s * akr;
-                    A[k * d + r] = s * akp + c * akr;
-                }
-                for (int k = 0; k < d; k++) {   /* rows p, r */
-                    double apk = A[p * d + k], ark = A[r * d + k];
-                    A[p * d + k] = c * apk - s * ark;
-                    A[r * d + k] = s * apk + c * ark;
-                }
-            }
-    }
-    for (int i = 0; i < d; i++) ev[i] = A[i * d + i];
-}
-
 /* sigma_min / sigma_max of the task rows of J at q */
 static double sigma_ratio(const dh_model *m, int task, dh_ik *w, const double *q)
 {
@@ -354,7 +292,7 @@ static double sigma_ratio(const dh_model *m, int task, dh_ik *w, const double *q
             else for (int r = 0; r < nr; r++) s += w->J[rows[r] * n + i] * w->J[rows[r] * n + j];
             A[i * d + j] = s;
         }
-    sym_eig(d, A, ev);
+    if (dhe_sym_eig(d, A, ev)) return 0;   /* d <= 6 */
     double lo = INFINITY, hi = 0;
     for (int i = 0; i < d; i++) { if (ev[i] < lo) lo = ev[i]; if (ev[i] > hi) hi = ev[i]; }
     if (!(hi > 0)) return 0;
@@ -398,109 +336,4 @@ int dh_ik_solve(const dh_model *m, const dh_frame *t, const double *seed,
     res->starts = starts;
     res->sigma_ratio = res->ok ? NAN : sigma_ratio(m, o->task, w, q);
     return res->ok;
-}
-
-/* ---- singularity classes ---- */
-
-int dh_sing_applies(const dh_model *m)
-{
-    if (m->nq != 6 || m->nlink != 6 || m->nchain != 1) return 0;
-    for (int i = 0; i < 6; i++) {
-        if (m->link_type[i] != DH_REVOLUTE) return 0;
-        if (m->term_first[i + 1] - m->term_first[i] != 1) return 0;
-        if (m->term_q[m->term_first[i]] != i) return 0;
-    }
-    return 1;
-}
-
-/* axis of joint j (0-based): a point and the unit direction */
-static void joint_axis(const dh_model *m, const dh_kin *k, int j, const double **p, const double **z, double zb[3])
-{
-    const dh_frame *f = m->convention == DH_MODIFIED ? &k->frame[j] : j == 0 ? &m->base : &k->frame[j - 1];
-    zb[0] = f->R[2]; zb[1] = f->R[5]; zb[2] = f->R[8];
-    *p = f->p;
-    *z = zb;
-}
-
-static void cross(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static double norm(const double a[3]) { return sqrt(dot(a, a)); }
-
-/* the point of line (p1, d1) nearest line (p2, d2); p1 itself when they are parallel */
-static void nearest(const double p1[3], const double d1[3], const double p2[3], const double d2[3], double out[3])
-{
-    double r[3] = { p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2] };
-    double b = dot(d1, d2), den = 1 - b * b, s = 0;
-    if (den > 1e-12) s = (b * dot(d2, r) - dot(d1, r)) / den;
-    for (int i = 0; i < 3; i++) out[i] = p1[i] + s * d1[i];
-}
-
-void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[3])
-{
-    const double *p[6], *z[6];
-    double zb[6][3], c[3];
-    for (int j = 0; j < 6; j++) joint_axis(m, k, j, &p[j], &z[j], zb[j]);
-    /* wrist: axes 4 and 6 parallel */
-    cross(z[3], z[5], c);
-    meas[0] = norm(c);
-    /* elbow: seen along axis 2, axis 2, axis 3 and E in a line */
-    cross(z[1], z[2], c);
-    meas[1] = NAN;
-    if (norm(c) < 1e-9) {
-        double E[3], a[3], b[3];
-        nearest(p[3], z[3], p[4], z[4], E);
-        for (int i = 0; i < 3; i++) { a[i] = p[2][i] - p[1][i]; b[i] = E[i] - p[2][i]; }
-        double da = dot(a, z[1]), db = dot(b, z[1]);
-        for (int i = 0; i < 3; i++) { a[i] -= da * z[1][i]; b[i] -= db * z[1][i]; }
-        double na = norm(a), nb = norm(b);
-        if (na > 1e-9 * L && nb > 1e-9 * L) {
-            cross(a, b, c);
-            meas[1] = fabs(dot(c, z[1])) / (na * nb);
-        }
-    }
-    /* shoulder: W in the plane through axis 1 parallel to axis 2 */
-    cross(z[0], z[1], c);
-    meas[2] = NAN;
-    double nc = norm(c);
-    if (nc > 1e-9) {
-        double W[3], r[3];
-        nearest(p[5], z[5], p[4], z[4], W);
-        for (int i = 0; i < 3; i++) r[i] = W[i] - p[0][i];
-        meas[2] = fabs(dot(r, c)) / (nc * L);
-    }
-}
-
-int dh_sing_class(const double meas[3], int corank)
-{
-    /* the corank least measures (ascending), and any other that vanishes as well */
-    double m[3];
-    for (int i = 0; i < 3; i++) m[i] = isnan(meas[i]) ? INFINITY : meas[i];
-    double sorted[3] = { m[0], m[1], m[2] };
-    for (int i = 0; i < 3; i++)
-        for (int j = i + 1; j < 3; j++)
-            if (sorted[j] < sorted[i]) { double t = sorted[i]; sorted[i] = sorted[j]; sorted[j] = t; }
-    if (corank < 1) corank = 1;
-    if (corank > 3) corank = 3;
-    double t = sorted[corank - 1];
-    if (!(t < DH_SING_NEAR)) t = sorted[0];
-    if (!(sorted[0] < DH_SING_NEAR)) return DH_SING_OTHER;
-    if (t < DH_SING_ZERO) t = DH_SING_ZERO;
-    int bits = 0;
-    for (int i = 0; i < 3; i++) if (m[i] <= t && m[i] < DH_SING_NEAR) bits |= 1 << i;
-    return bits;
-}
-
-const char *dh_sing_name(int bits)
-{
-    static const char *names[16] = {
-        "none", "wrist", "elbow", "elbow+wrist", "shoulder", "shoulder+wrist", "shoulder+elbow",
-        "shoulder+elbow+wrist", "other", "other", "other", "other", "other", "other", "other", "other"
-    };
-    return names[bits & 15];
 }

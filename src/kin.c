@@ -172,9 +172,7 @@ void dh_jac_point(const dh_model *m, dh_kin *k, int link, const double p[3], dou
     const double px = p[0], py = p[1], pz = p[2];
     for (int j = first; j <= link; j++) {
         if (m->link_type[j] == DH_FIXED) continue;
-        /* the joint axis is z of the frame before the link (standard) or of the link (modified) */
-        const dh_frame *f = m->convention == DH_MODIFIED ? &k->frame[j]
-                          : j == first ? &m->base : &k->frame[j - 1];
+        const dh_frame *f = dh_axis(m, k, j);
         const double z0 = f->R[2], z1 = f->R[5], z2 = f->R[8];
         double c0, c1, c2, c3, c4, c5;
         if (m->link_type[j] == DH_REVOLUTE) {

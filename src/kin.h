@@ -36,6 +36,22 @@ void dh_jac_tool(const dh_model *m, dh_kin *k, int tool_axes, double *J);
 /* last link of the tool chain (0-based) */
 int dh_tool_link(const dh_model *m);
 
+/* the frame that carries the axis of link l's joint (z its direction, its origin a point on
+ * it): the frame before the link in standard DH (-1: the base, for a chain's first link),
+ * the link's own in modified DH */
+static inline int dh_axis_frame(const dh_model *m, int l)
+{
+    if (m->convention == DH_MODIFIED) return l;
+    return l == m->chain_first[m->link_chain[l]] ? -1 : l - 1;
+}
+
+/* that frame at the last dh_fk */
+static inline const dh_frame *dh_axis(const dh_model *m, const dh_kin *k, int l)
+{
+    int f = dh_axis_frame(m, l);
+    return f < 0 ? &m->base : &k->frame[f];
+}
+
 /* frame helpers */
 void dhu_frame_identity(dh_frame *f);
 void dhu_frame_mul(const dh_frame *a, const dh_frame *b, dh_frame *out);

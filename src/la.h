@@ -29,10 +29,10 @@ void dhe_ws_free(dhe_ws *ws);
  * ws from dhe_ws_alloc(n, DHE_SVD) */
 int dhe_svd(int m, int n, const double *A, double *sigma, double *U, double *V, dhe_ws *ws);
 
-/* solve A x = b for symmetric positive definite A (n x n) by LDLT; returns 1 when A is
- * not positive definite to working precision (then x is untouched): a pivot at or below
- * 1e-14 of the largest one, or below the smallest normal double (a subnormal pivot has
- * lost its precision, and Eigen's solve would take its row as zero) */
+/* solve A x = b (x may be b) for symmetric positive definite A (n x n) by LDLT; returns 1
+ * when A is not positive definite to working precision (then x is untouched): a pivot at
+ * or below 1e-14 of the largest one, or below the smallest normal double (a subnormal
+ * pivot has lost its precision, and Eigen's solve would take its row as zero) */
 int dhe_spd_solve(int n, const double *A, const double *b, double *x, dhe_ws *ws);
 
 /* symmetric eigenvalues, ascending, of a small A (n <= DHE_SMALL: inertia tensors, Gram

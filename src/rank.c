@@ -1,5 +1,7 @@
-/* rank.c - SVD of the task rows of J and what it means. */
+/* rank.c - SVD of the task rows of J and what it means; the singularity classes of
+ * six-joint arms. */
 #include "rank.h"
+#include "vec.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -106,4 +108,95 @@ int dh_task_parse(const char *s)
         s += len;
     }
     return mask ? mask : -1;
+}
+
+/* ---- singularity classes ---- */
+
+int dh_sing_applies(const dh_model *m)
+{
+    if (m->nq != 6 || m->nlink != 6 || m->nchain != 1) return 0;
+    for (int i = 0; i < 6; i++) {
+        if (m->link_type[i] != DH_REVOLUTE) return 0;
+        if (m->term_first[i + 1] - m->term_first[i] != 1) return 0;
+        if (m->term_q[m->term_first[i]] != i) return 0;
+    }
+    return 1;
+}
+
+/* the point of line (p1, d1) nearest line (p2, d2); p1 itself when they are parallel */
+static void nearest(const double p1[3], const double d1[3], const double p2[3], const double d2[3], double out[3])
+{
+    double r[3] = { p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2] };
+    double b = dhu_dot3(d1, d2), den = 1 - b * b, s = 0;
+    if (den > 1e-12) s = (b * dhu_dot3(d2, r) - dhu_dot3(d1, r)) / den;
+    for (int i = 0; i < 3; i++) out[i] = p1[i] + s * d1[i];
+}
+
+void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[3])
+{
+    const double *p[6], *z[6];
+    double zb[6][3], c[3];
+    for (int j = 0; j < 6; j++) {
+        const dh_frame *f = dh_axis(m, k, j);
+        zb[j][0] = f->R[2]; zb[j][1] = f->R[5]; zb[j][2] = f->R[8];
+        p[j] = f->p;
+        z[j] = zb[j];
+    }
+    /* wrist: axes 4 and 6 parallel */
+    dhu_cross3(z[3], z[5], c);
+    meas[0] = dhu_norm3(c);
+    /* elbow: seen along axis 2, axis 2, axis 3 and E in a line */
+    dhu_cross3(z[1], z[2], c);
+    meas[1] = NAN;
+    if (dhu_norm3(c) < 1e-9) {
+        double E[3], a[3], b[3];
+        nearest(p[3], z[3], p[4], z[4], E);
+        for (int i = 0; i < 3; i++) { a[i] = p[2][i] - p[1][i]; b[i] = E[i] - p[2][i]; }
+        double da = dhu_dot3(a, z[1]), db = dhu_dot3(b, z[1]);
+        for (int i = 0; i < 3; i++) { a[i] -= da * z[1][i]; b[i] -= db * z[1][i]; }
+        double na = dhu_norm3(a), nb = dhu_norm3(b);
+        if (na > 1e-9 * L && nb > 1e-9 * L) {
+            dhu_cross3(a, b, c);
+            meas[1] = fabs(dhu_dot3(c, z[1])) / (na * nb);
+        }
+    }
+    /* shoulder: W in the plane through axis 1 parallel to axis 2 */
+    dhu_cross3(z[0], z[1], c);
+    meas[2] = NAN;
+    double nc = dhu_norm3(c);
+    if (nc > 1e-9) {
+        double W[3], r[3];
+        nearest(p[5], z[5], p[4], z[4], W);
+        for (int i = 0; i < 3; i++) r[i] = W[i] - p[0][i];
+        meas[2] = fabs(dhu_dot3(r, c)) / (nc * L);
+    }
+}
+
+int dh_sing_class(const double meas[3], int corank)
+{
+    /* the corank least measures (ascending), and any other that vanishes as well */
+    double m[3];
+    for (int i = 0; i < 3; i++) m[i] = isnan(meas[i]) ? INFINITY : meas[i];
+    double sorted[3] = { m[0], m[1], m[2] };
+    for (int i = 0; i < 3; i++)
+        for (int j = i + 1; j < 3; j++)
+            if (sorted[j] < sorted[i]) { double t = sorted[i]; sorted[i] = sorted[j]; sorted[j] = t; }
+    if (corank < 1) corank = 1;
+    if (corank > 3) corank = 3;
+    double t = sorted[corank - 1];
+    if (!(t < DH_SING_NEAR)) t = sorted[0];
+    if (!(sorted[0] < DH_SING_NEAR)) return DH_SING_OTHER;
+    if (t < DH_SING_ZERO) t = DH_SING_ZERO;
+    int bits = 0;
+    for (int i = 0; i < 3; i++) if (m[i] <= t && m[i] < DH_SING_NEAR) bits |= 1 << i;
+    return bits;
+}
+
+const char *dh_sing_name(int bits)
+{
+    static const char *names[16] = {
+        "none", "wrist", "elbow", "elbow+wrist", "shoulder", "shoulder+wrist", "shoulder+elbow",
+        "shoulder+elbow+wrist", "other", "other", "other", "other", "other", "other", "other", "other"
+    };
+    return names[bits & 15];
 }

@@ -4,7 +4,9 @@
 #ifndef DH_RANK_H
 #define DH_RANK_H
 
+#include "kin.h"
 #include "la.h"
+#include "model.h"
 
 #define DH_RANK_TOL 1e-10   /* sigma_i counts when sigma_i > tol * sigma_max */
 
@@ -38,5 +40,41 @@ void dh_task_name(int task, char *buf);
 
 /* parse "x,y" / "x y" / "x,y,z,rx,ry,rz"; returns the mask or -1 */
 int dh_task_parse(const char *s);
+
+/* ---- singularity classes of six-joint arms ----
+ * an arm qualifies when it has six revolute coordinates, one chain of six links and link i
+ * driven by q_i alone (ur5, ur10, puma560, arm6, ur5-seed). with axis i the axis of joint
+ * i (z of frame i-1, standard DH) the measures below are dimensionless and vanish on the
+ * singular set of their family:
+ *   wrist     |z4 x z6|: the axes of joints 4 and 6 are parallel (the wrist loses a turn);
+ *   elbow     axes 2 and 3 parallel; E = the point of axis 4 nearest axis 5 (the wrist
+ *             centre of a spherical wrist; a point of axis 4 on a UR arm): the sine of the
+ *             angle at axis 3 between axis 2 and E, seen along axis 2 (arm stretched or
+ *             folded); not defined when axes 2 and 3 are not parallel;
+ *   shoulder  W = the point of axis 6 nearest axis 5 (the wrist centre; on a UR arm the
+ *             point where axes 5 and 6 meet): its distance from the plane through axis 1
+ *             parallel to axis 2, over the arm length (W above the shoulder).
+ * for the UR5 these are |s5|, |s3| and |a2 c2 + a3 c23 + d5 s234| / L, the factors of
+ * det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234); for the Puma 560 |s5|,
+ * |d4 c3 - a3 s3| / sqrt(a3^2 + d4^2) and |a2 c2 + a3 c23 + d4 s23| / L. */
+enum { DH_SING_WRIST = 1, DH_SING_ELBOW = 2, DH_SING_SHOULDER = 4, DH_SING_OTHER = 8 };
+
+/* 1 when m qualifies */
+int dh_sing_applies(const dh_model *m);
+
+/* the measures wrist, elbow, shoulder at the frames of k (after dh_fk); NAN where not
+ * defined. L is dh_arm_length(m) (ik.h). */
+void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[3]);
+
+/* the class bits of a configuration already known to be singular, with corank = full - rank
+ * singular values at or below the tolerance: the corank families of least measure, and
+ * any other whose measure vanishes too (<= DH_SING_ZERO); families of measure DH_SING_NEAR
+ * or more are never named, and a configuration with none below it is DH_SING_OTHER */
+#define DH_SING_NEAR 0.2
+#define DH_SING_ZERO 1e-9
+int dh_sing_class(const double meas[3], int corank);
+
+/* "wrist", "elbow+wrist", "other", "none" ... for the bits */
+const char *dh_sing_name(int bits);
 
 #endif
