@@ -116,7 +116,7 @@ int dh_sing_applies(const dh_model *m)
 {
     if (m->nq != 6 || m->nlink != 6 || m->nchain != 1) return 0;
     for (int i = 0; i < 6; i++) {
-        if (m->link_type[i] != DH_REVOLUTE) return 0;
+        if (m->link_type[i] == DH_FIXED) return 0;
         if (m->term_first[i + 1] - m->term_first[i] != 1) return 0;
         if (m->term_q[m->term_first[i]] != i) return 0;
     }
@@ -142,13 +142,16 @@ void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[
         p[j] = f->p;
         z[j] = zb[j];
     }
+    /* a family turns about its joints: none where one of them slides */
+    int rev[6];
+    for (int j = 0; j < 6; j++) rev[j] = m->link_type[j] == DH_REVOLUTE;
     /* wrist: axes 4 and 6 parallel */
     dhu_cross3(z[3], z[5], c);
-    meas[0] = dhu_norm3(c);
+    meas[0] = rev[3] && rev[5] ? dhu_norm3(c) : NAN;
     /* elbow: seen along axis 2, axis 2, axis 3 and E in a line */
     dhu_cross3(z[1], z[2], c);
     meas[1] = NAN;
-    if (dhu_norm3(c) < 1e-9) {
+    if (rev[1] && rev[2] && dhu_norm3(c) < 1e-9) {
         double E[3], a[3], b[3];
         nearest(p[3], z[3], p[4], z[4], E);
         for (int i = 0; i < 3; i++) { a[i] = p[2][i] - p[1][i]; b[i] = E[i] - p[2][i]; }
@@ -164,7 +167,7 @@ void dh_sing_measures(const dh_model *m, const dh_kin *k, double L, double meas[
     dhu_cross3(z[0], z[1], c);
     meas[2] = NAN;
     double nc = dhu_norm3(c);
-    if (nc > 1e-9) {
+    if (rev[0] && rev[1] && nc > 1e-9) {
         double W[3], r[3];
         nearest(p[5], z[5], p[4], z[4], W);
         for (int i = 0; i < 3; i++) r[i] = W[i] - p[0][i];

@@ -42,10 +42,12 @@ void dh_task_name(int task, char *buf);
 int dh_task_parse(const char *s);
 
 /* ---- singularity classes of six-joint arms ----
- * an arm qualifies when it has six revolute coordinates, one chain of six links and link i
- * driven by q_i alone (ur5, ur10, puma560, arm6, ur5-seed). with axis i the axis of joint
- * i (z of frame i-1, standard DH) the measures below are dimensionless and vanish on the
- * singular set of their family:
+ * an arm qualifies when it has six coordinates, one chain of six moving links and link i
+ * driven by q_i alone (ur5, ur10, puma560, arm6, ur5-seed, stanford). with axis i the axis
+ * of joint i (z of frame i-1, standard DH) the measures below are dimensionless and vanish
+ * on the singular set of their family; a family is defined only where the joints it turns
+ * about are revolute (wrist 4 and 6, elbow 2 and 3, shoulder 1 and 2: the Stanford arm's
+ * sliding joint 3 has no elbow, its spherical wrist the wrist family):
  *   wrist     |z4 x z6|: the axes of joints 4 and 6 are parallel (the wrist loses a turn);
  *   elbow     axes 2 and 3 parallel; E = the point of axis 4 nearest axis 5 (the wrist
  *             centre of a spherical wrist; a point of axis 4 on a UR arm): the sine of the

@@ -1,8 +1,11 @@
-/* test_kin.c - every robot in robots/ loads, every named configuration evaluates, and
- * the geometric Jacobian agrees with a central difference of forward kinematics. */
+/* test_kin.c - every robot in robots/ loads, every named configuration evaluates, the
+ * geometric Jacobian agrees with a central difference of forward kinematics, and the
+ * six-joint arms name their singularities. */
 #include "check.h"
+#include "ik.h"
 #include "kin.h"
 #include "model.h"
+#include "rank.h"
 
 #include <dirent.h>
 #include <stdlib.h>
@@ -126,6 +129,70 @@ static void test_jacobian_tool_axes(void **state)
     dh_free(m);
 }
 
+/* the singularity families of the six-joint arms, each on its own: q_k = 0 on a random q
+ * inside the limits (fixed seed) is singular, of corank 1, and classed as the family
+ * whose factor q_k zeroes; a configuration where the other measures stay away from zero
+ * gets that family alone. the Stanford arm (joint 3 prismatic) has a spherical wrist and
+ * a shoulder at q2 = 0; the panda (seven joints) is not classed. every robot is reported. */
+static void test_singularity_classes(void **state)
+{
+    (void)state;
+    static const struct { const char *robot; int k, want; } cases[] = {
+        { "stanford", 4, DH_SING_WRIST }, { "stanford", 1, DH_SING_SHOULDER },
+        { "puma560", 4, DH_SING_WRIST }, { "ur5", 4, DH_SING_WRIST }, { "ur5", 2, DH_SING_ELBOW },
+        { "ur10", 4, DH_SING_WRIST }, { "ur10", 2, DH_SING_ELBOW }, { "arm6", 4, DH_SING_WRIST },
+        { "ur5-seed", 4, DH_SING_WRIST },
+    };
+    int bad = 0;
+    unsigned long long seed = 17;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        char path[64];
+        snprintf(path, sizeof path, "robots/%s.dh", cases[c].robot);
+        dh_model *m = load(path);
+        assert_non_null(m);
+        if (!dh_sing_applies(m)) {
+            print_error("%s: not a classed six-joint arm\n", cases[c].robot);
+            bad++;
+            dh_free(m);
+            continue;
+        }
+        dh_kin *k = dh_kin_alloc(m);
+        dh_rank *r = dh_rank_alloc(6);
+        double J[36], q[6], meas[3], L = dh_arm_length(m);
+        int alone = 0, wrong = 0;
+        for (int t = 0; t < 20; t++) {
+            for (int i = 0; i < 6; i++) {
+                double lo = m->has_limit[i] ? m->q_lo[i] : -M_PI, hi = m->has_limit[i] ? m->q_hi[i] : M_PI;
+                q[i] = lo + (hi - lo) * test_rand(&seed);
+            }
+            q[cases[c].k] = 0;
+            dh_fk(m, q, k);
+            dh_jac_tool(m, k, 0, J);
+            assert_int_equal(dh_rank_eval(J, DH_TASK_ALL, DH_RANK_TOL, r), 0);
+            dh_sing_measures(m, k, L, meas);
+            int bits = dh_sing_class(meas, r->full - r->rank), others = 1;
+            for (int i = 0; i < 3; i++)
+                if ((1 << i) != cases[c].want && !(isnan(meas[i]) || meas[i] >= DH_SING_NEAR)) others = 0;
+            if (r->rank != 5 || !(bits & cases[c].want) || (others && bits != cases[c].want)) {
+                if (!wrong++)
+                    print_error("%s, q%d = 0: rank %d, class %s (measures %g %g %g)\n", cases[c].robot,
+                                cases[c].k + 1, r->rank, dh_sing_name(bits), meas[0], meas[1], meas[2]);
+            }
+            alone += others;
+        }
+        if (alone < 5) { print_error("%s, q%d = 0: only %d samples away from the other families\n", cases[c].robot, cases[c].k + 1, alone); wrong++; }
+        bad += wrong > 0;
+        dh_rank_free(r);
+        dh_kin_free(k);
+        dh_free(m);
+    }
+    dh_model *panda = load("robots/panda.dh");
+    assert_non_null(panda);
+    if (dh_sing_applies(panda)) { print_error("panda: classed, but it has seven joints\n"); bad++; }
+    dh_free(panda);
+    assert_int_equal(bad, 0);
+}
+
 int main(void)
 {
     list_robots();
@@ -133,6 +200,7 @@ int main(void)
         cmocka_unit_test(test_every_robot_loads),
         cmocka_unit_test(test_jacobian_vs_central_difference),
         cmocka_unit_test(test_jacobian_tool_axes),
+        cmocka_unit_test(test_singularity_classes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
