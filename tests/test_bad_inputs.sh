@@ -45,6 +45,9 @@ printf '0 0\n0\000 0\n' > "$T/nul_bad.txt"
 printf '0 0\n0 \377\n' > "$T/nonutf8_bad.txt"
 printf '0 0\n0\r0\n' > "$T/cr_bad.txt"
 printf '0 0\r\n0.1 0.2\r\n' > "$T/crlf_ok.txt"
+# a mass matrix whose every entry is subnormal: fd reports it singular (it gave q'' = 0)
+printf 'robot sub\nconvention standard\ngravity 0 -9.81 0\nlink 0 1 0 q1\nlink 0 1 0 q2\nbody 1 1e-310 0.5 0 0 0 0 1e-310 0 0 0\nbody 2 1e-310 0.5 0 0 0 0 1e-310 0 0 0\n' > "$T/subnormal_mass.dh"
+printf '0.1 0.2 0 0 0 0\n0.3 0.4 1 1 0 0\n' > "$T/fd_sub.txt"
 
 R=$B/good_limits.dh
 # ---- the table ----
@@ -181,6 +184,7 @@ rec | %T/crlf_ok.txt | fk tests/bad/good_limits.dh | 0 |
 rec | tests/bad/overflow_eval_bad.txt | fk tests/bad/overflow_eval_bad.dh | 1 | <stdin>:3: T is not finite: the robot's numbers overflow a double here
 rec | tests/bad/overflow_eval_bad.txt | jac tests/bad/overflow_eval_bad.dh | 0 |
 rec | - | fk tests/bad/good_limits.dh | 0 |
+rec | %T/fd_sub.txt | fd %T/subnormal_mass.dh --keep-going | 1 | <stdin>:1: mass matrix is not positive definite at this configuration (no forward dynamics)\n<stdin>:2: mass matrix is not positive definite at this configuration (no forward dynamics)
 # joint values outside the file's limits: --limits warn (default) | error | ignore
 rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]
 rec | tests/bad/limits_bad.txt | fk tests/bad/good_limits.dh --limits warn | 0 | <stdin>:3: warning: q1 = 2 is outside its limits [-1.5707963267948966, 1.5707963267948966]

@@ -1,5 +1,6 @@
 /* test_dyn.c - dynamics kernels against closed forms, published values and their own
  * identities.  fixed seeds; run from the repo root (robots/ relative). */
+#include <float.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -541,6 +542,50 @@ static void t_nodata(void **st)
     dh_free(m);
 }
 
+/* forward dynamics on a planar arm whose masses and inertias are all scaled by s: at rest and
+ * without torque D qdd = -phi, both linear in s, so qdd does not depend on s, down to tiny
+ * normal numbers. when every entry of D is subnormal (s = 1e-310, 1e-320) the LDLT has no
+ * pivot left (Eigen's solve took such rows as zero: qdd = 0, exit 0) and D is singular, for
+ * fd and for a sim step; so is D at s = 1e-307, normal entries whose second pivot falls
+ * below the smallest normal double */
+static void t_forward_subnormal(void **st)
+{
+    (void)st;
+    double ref[2] = { 0, 0 };
+    static const double scales[] = { 1, 1e-300, 1e-307, 1e-310, 1e-320 };
+    for (size_t t = 0; t < sizeof scales / sizeof scales[0]; t++) {
+        char txt[512];
+        int len = snprintf(txt, sizeof txt,
+                           "robot scaled\nconvention standard\ngravity 0 -9.81 0\n"
+                           "link 0 1 0 q1\nlink 0 0.8 0 q2\n"
+                           "body 1 %.17g -0.5 0 0 0 0 %.17g 0 0 0\nbody 2 %.17g -0.4 0 0 0 0 %.17g 0 0 0\n",
+                           2 * scales[t], 0.1 * scales[t], 1.5 * scales[t], 0.05 * scales[t]);
+        dh_diag dg;
+        dh_model *m = dh_load_buffer("scaled", txt, (size_t)len, &dg, NULL, 0);
+        if (!m) print_error("%s:%d:%d: %s\n", dg.file, dg.line, dg.col, dg.msg);
+        assert_non_null(m);
+        dh_dyn *w = dh_dyn_alloc(m);
+        double q[2] = { 0.3, -0.7 }, qd[2] = { 0, 0 }, qdd[2] = { 7, 7 }, D[4];
+        assert_int_equal(dh_mass(m, q, 1, w, D), DH_DYN_OK);
+        int subnormal = 1;
+        for (int i = 0; i < 4; i++) subnormal &= fabs(D[i]) < DBL_MIN;
+        assert_int_equal(subnormal, scales[t] < 1e-308);
+        int rc = dh_forward(m, q, qd, NULL, 1, w, qdd);
+        if (scales[t] < 1e-306) {
+            assert_int_equal(rc, DH_DYN_SINGULAR);
+            double q0[2] = { q[0], q[1] }, v0[2] = { qd[0], qd[1] };
+            assert_int_equal(dh_sim_step(m, q, qd, NULL, 1e-3, 1, w), DH_DYN_SINGULAR);
+            assert_true(q[0] == q0[0] && q[1] == q0[1] && qd[0] == v0[0] && qd[1] == v0[1]);
+        } else {
+            assert_int_equal(rc, DH_DYN_OK);
+            if (t == 0) { ref[0] = qdd[0]; ref[1] = qdd[1]; assert_true(fabs(ref[0]) > 1); }
+            for (int i = 0; i < 2; i++) assert_near(qdd[i], ref[i], 1e-12 * fabs(ref[i]), "qdd at scale s");
+        }
+        dh_dyn_free(w);
+        dh_free(m);
+    }
+}
+
 static void t_report(void **st)
 {
     (void)st;
@@ -557,6 +602,7 @@ int main(void)
         cmocka_unit_test(t_fivebar_decoupled),
         cmocka_unit_test(t_ppp_closed),
         cmocka_unit_test(t_report),
+        cmocka_unit_test(t_forward_subnormal),
         cmocka_unit_test(t_spd),
         cmocka_unit_test(t_dD_and_skew),
         cmocka_unit_test(t_coriolis_contraction),
