@@ -68,8 +68,10 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
     }
     r->rank = rank;
     r->singular = rank < r->full;
+    /* below full rank sigma_min is at or under the tolerance, rounding rather than J: so
+     * would be the ratio (it printed 5e16 beside a sigma pretty shows as 0) */
     double smin = r->k ? r->sigma[r->k - 1] : 0;
-    r->condition = smin > 0 ? smax / smin : INFINITY;
+    r->condition = rank < r->full ? INFINITY : smax / smin;
     for (int i = rank; i < r->full; i++) {
         double *d = r->lost + (size_t)r->nlost++ * m;
         for (int j = 0; j < m; j++) d[j] = r->U[j * m + i];

@@ -20,7 +20,7 @@ typedef struct {
     double *V;              /* (nq x nq) right singular vectors, columns */
     int rank, full, singular;
     double manipulability;  /* product of the k singular values */
-    double condition;       /* sigma_max / sigma_min; inf when sigma_min = 0 */
+    double condition;       /* sigma_max / sigma_min; inf when rank < full */
     int nlost, nnull;
     double *lost;           /* (nlost x m) unit task directions the tool cannot move in */
     double *null;           /* (nnull x nq) unit joint motions that leave the task still */

@@ -46,7 +46,7 @@ static int eval_rank(ctx *c, const double *q, dh_item *it)
     it[n++] = (dh_item){ .key = "lost", .kind = DH_ITEM_LIST, .rows = r->nlost, .cols = r->m, .v = r->lost };
     it[n++] = (dh_item){ .key = "null", .kind = DH_ITEM_LIST, .rows = r->nnull, .cols = c->m->nq, .v = r->null };
     it[n++] = (dh_item){ .key = "task", .kind = DH_ITEM_STRING, .s = c->task_name };
-    /* a six-joint arm names its singularity from the geometry of its axes (ik.h) */
+    /* a six-joint arm names its singularity from the geometry of its axes (rank.h) */
     int bits = r->singular ? DH_SING_OTHER : 0;
     if (r->singular && task == DH_TASK_ALL && dh_sing_applies(c->m)) {
         double meas[3];

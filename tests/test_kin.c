@@ -193,6 +193,46 @@ static void test_singularity_classes(void **state)
     assert_int_equal(bad, 0);
 }
 
+/* the condition number is sigma_max / sigma_min at full rank and inf below it: J = diag of
+ * singular values 2 1 1 1 1 s; at s = 1e-11 rank 5 at the default tolerance (the ratio 2e11
+ * is not reported), rank 6 at --tol 1e-12 with condition 2e11; at an exact UR5 wrist
+ * singularity sigma_6 is rounding (about 1e-17) and the condition inf */
+static void test_rank_condition(void **state)
+{
+    (void)state;
+    dh_rank *r = dh_rank_alloc(6);
+    double J[36] = { 0 };
+    double sv[6] = { 2, 1, 1, 1, 1, 1e-11 };
+    for (int i = 0; i < 6; i++) J[7 * i] = sv[i];
+    assert_int_equal(dh_rank_eval(J, DH_TASK_ALL, DH_RANK_TOL, r), 0);
+    assert_int_equal(r->rank, 5);
+    assert_true(isinf(r->condition));
+    assert_close(r->sigma[5], 1e-11, 0, 1e-15);
+    assert_int_equal(dh_rank_eval(J, DH_TASK_ALL, 1e-12, r), 0);
+    assert_int_equal(r->rank, 6);
+    assert_close(r->condition, 2e11, 0, 1e-15);
+
+    dh_model *m = load("robots/ur5.dh");
+    assert_non_null(m);
+    dh_kin *k = dh_kin_alloc(m);
+    double q[6] = { 0.3, -1.2, 1, 0.4, 0, 0.7 };
+    dh_fk(m, q, k);
+    dh_jac_tool(m, k, 0, J);
+    assert_int_equal(dh_rank_eval(J, DH_TASK_ALL, DH_RANK_TOL, r), 0);
+    assert_int_equal(r->rank, 5);
+    assert_true(r->sigma[5] < 1e-14 * r->sigma[0]);
+    assert_true(isinf(r->condition));
+    q[4] = 0.5;
+    dh_fk(m, q, k);
+    dh_jac_tool(m, k, 0, J);
+    assert_int_equal(dh_rank_eval(J, DH_TASK_ALL, DH_RANK_TOL, r), 0);
+    assert_int_equal(r->rank, 6);
+    assert_close(r->condition, r->sigma[0] / r->sigma[5], 0, 0);
+    dh_kin_free(k);
+    dh_free(m);
+    dh_rank_free(r);
+}
+
 int main(void)
 {
     list_robots();
@@ -201,6 +241,7 @@ int main(void)
         cmocka_unit_test(test_jacobian_vs_central_difference),
         cmocka_unit_test(test_jacobian_tool_axes),
         cmocka_unit_test(test_singularity_classes),
+        cmocka_unit_test(test_rank_condition),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
