@@ -33,7 +33,7 @@ struct SvdSlot {
 }
 
 struct dhe_ws {
-    int n, what;
+    int n;
     SvdSlot *svd[6] = {};
     SqD *a = nullptr;
     VecD *b = nullptr, *x = nullptr;
@@ -53,7 +53,6 @@ extern "C" dhe_ws *dhe_ws_alloc(int n, int what)
     dhe_ws *ws = new (std::nothrow) dhe_ws;
     if (!ws) return nullptr;
     ws->n = n;
-    ws->what = what;
     try {
         if (what & DHE_SVD)
             for (int m = 1; m <= 6; m++) ws->svd[m - 1] = new SvdSlot(m, n);
@@ -71,8 +70,7 @@ extern "C" dhe_ws *dhe_ws_alloc(int n, int what)
 }
 
 namespace {
-template <class Svd>
-void svd_out(const Svd &svd, int m, int n, double *sigma, double *U, double *V)
+void svd_out(const Eigen::JacobiSVD<TaskD> &svd, int m, int n, double *sigma, double *U, double *V)
 {
     int k = m < n ? m : n;
     for (int i = 0; i < k; i++) sigma[i] = svd.singularValues()(i);
