@@ -1,6 +1,7 @@
 /* ik_analytic.c - closed-form inverse kinematics of six-joint arms (see ik_analytic.h). */
 #include "ik_analytic.h"
 #include "ik.h"
+#include "rank.h"
 
 #include <math.h>
 #include <stdarg.h>

@@ -9,6 +9,7 @@
 #include "ik_analytic.h"
 #include "kin.h"
 #include "model.h"
+#include "rank.h"
 
 #include <stdlib.h>
 #include <string.h>
