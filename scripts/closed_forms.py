@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """closed_forms.py - independent closed-form references for dhsolve's tests.
 
-Everything here is derived from first principles and the numbers of the robot table
-(ROBOTS.md), never from dhsolve's code or its robot files:
+Everything here is derived from first principles and the numbers listed in
+robots/README ("The numbers"), never from dhsolve's code or its robot files:
 
   kinematics  planar arms (planar2, planar2-remote, fivebar, fivebar-decoupled) and the
               Cartesian arm ppp: the tool pose written by hand from the geometry (absolute
@@ -85,7 +85,7 @@ def qddsyms(n):
 
 
 # ---------------------------------------------------------------------------------------
-# DH tables of ROBOTS.md (standard DH), rows (d, a, alpha, theta); q = qsyms(6)
+# DH tables of robots/README's "The numbers" (standard DH), rows (d, a, alpha, theta); q = qsyms(6)
 
 def table_ur5(q):
     d = [num('0.089159'), 0, 0, num('0.10915'), num('0.09465'), num('0.0823')]

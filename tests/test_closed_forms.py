@@ -146,7 +146,7 @@ def random_q(rng, name, count=NCONF):
 
 
 # ---------------------------------------------------------------------------------------
-# the references themselves (symbolic proofs and the stated facts of ROBOTS.md)
+# the references themselves (symbolic proofs and the stated facts of robots/README, "The numbers")
 
 def test_references():
     for ok, desc in cf.all_checks():
