@@ -47,6 +47,10 @@ typedef struct {
     const char *listen;     /* serve: joint states (NULL: DHSOLVE_STATE) */
     double rate;            /* messages/s, 0 unpaced */
     long count;             /* serve: stop after this many requests (0: never) */
+    /* urdf, import (verbs_urdf.c) */
+    int tree;               /* urdf: couplings as independent joints instead of a refusal */
+    const char *tip;        /* import: the URDF link that ends the chain (NULL: the one leaf) */
+    int import_convention;  /* import: enum dh_convention */
     char **values;
     int nvalues;
 } options;
@@ -82,6 +86,8 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
+    OPT_URDF = 1 << 15,         /* --tree */
+    OPT_IMPORT = 1 << 16,       /* --tip --convention */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -104,6 +110,9 @@ typedef struct {
     const char *deg_out[3]; /* keys of the output items that are joint values (--deg) */
     int lcm_type;           /* enum dhl_type of its records on LCM */
     int warnings;           /* print the robot file's warnings (info) */
+    /* a verb whose ROBOT argument is another kind of file (import): main loads no robot,
+     * ctx.m is NULL; returns an exit status with ctx.err the whole message */
+    verb_run_fn file;
 } verb;
 
 struct dh_ws_dyn;           /* verbs_dyn.c */
@@ -155,5 +164,6 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+extern const verb verb_urdf;
 
 #endif

@@ -63,6 +63,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
+    &verb_urdf,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -117,6 +118,9 @@ static int help(void)
          "      --quiet        with --lcm: nothing on stdout\n"
          "      --listen CH    serve: the joint-state channel (default DHSOLVE_STATE)\n"
          "      --count N      serve: stop after N requests\n"
+         "      --tree         urdf: couplings of several coordinates as independent joints\n"
+         "      --tip LINK     import: the URDF link that ends the chain\n"
+         "      --convention C import: standard (default) or modified DH\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -191,6 +195,10 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--tree", NULL, K_FLAG, F(tree), OPT_URDF, NULL, NULL, 0, 0, NULL },
+    { "--tip", NULL, K_STRING, F(tip), OPT_IMPORT, NULL, NULL, 0, 0, NULL },
+    { "--convention", NULL, K_CHOICE, F(import_convention), OPT_IMPORT, "standard|modified",
+      "--convention must be 'standard' or 'modified', not '%s'", 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -818,6 +826,19 @@ int main(int argc, char **argv)
     check_options(&o, v, target);
     if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
 
+    /* import reads its own kind of file: no robot */
+    if (v->file) {
+        ctx fc = { .o = &o };
+        dh_out fout;
+        dh_out_init(&fout, STDOUT_FILENO, o.format);
+        fc.out = &fout;
+        int st = v->file(&fc);
+        flush_out(&fout);
+        dh_out_free(&fout);
+        if (st) fprintf(stderr, "%s\n", fc.err);
+        free(o.values); free(o.ranges);
+        return st;
+    }
     dh_model *m = load_robot(o.robot, v->warnings);
     ctx c = { .m = m, .o = &o };
     dh_out out;
@@ -833,6 +854,7 @@ int main(int argc, char **argv)
         status = v->run(&c);
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
         if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
+        else if (status == EXIT_ROBOT) fprintf(stderr, "%s\n", c.err);    /* file:line: message */
         else if (status && status < EXIT_SIGNAL) { flush_out(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     } else if (o.nvalues) {
         /* one record from the command line: "command line: msg" as every message about it */

@@ -240,7 +240,7 @@ static void check_config_limits(spec *s, const plan *p)
 /* every array of the model block and its length: the block's size and its layout both
  * come from this one table (names as in dh_model; L links, nq coordinates) */
 #define MODEL_ARRAYS(X)                                                                    \
-    X(link_type, L) X(link_chain, L) X(term_first, L + 1) X(term_q, nterm + 1)             \
+    X(link_type, L) X(link_chain, L) X(link_line, L) X(term_first, L + 1) X(term_q, nterm + 1)             \
     X(link_a, L) X(link_alpha, L) X(link_d0, L) X(link_theta0, L) X(term_coef, nterm + 1)  \
     X(q_revolute, nq) X(has_limit, nq) X(has_drive, nq) X(q_lo, nq) X(q_hi, nq)            \
     X(has_body, L) X(mass, L) X(com, 3 * L) X(inertia, 9 * L)                              \
@@ -328,6 +328,7 @@ static void fill(spec *s, const plan *p, dh_model *m)
     for (int j = 0; j < L; j++) {
         dhs_link *l = &s->link[j];
         m->link_chain[j] = l->chain;
+        m->link_line[j] = l->line;
         m->link_d0[j] = l->f[0].v.c;
         m->link_a[j] = l->f[1].v.c;
         m->link_alpha[j] = l->f[2].v.c * u;

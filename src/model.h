@@ -60,6 +60,7 @@ typedef struct dh_model {
     /* links: theta0/d0 are the constant parts of theta and d */
     int *link_type;              /* (nlink) enum dh_joint */
     int *link_chain;             /* (nlink) chain index */
+    int *link_line;              /* (nlink) line of the link in the robot file (messages) */
     double *link_a;              /* (nlink) m */
     double *link_alpha;          /* (nlink) rad */
     double *link_d0;             /* (nlink) m */
