@@ -28,6 +28,8 @@ ALL_CXXFLAGS := -std=c++17 $(WARN) $(CXXFLAGS) $(SAN) -MMD -MP -isystem /usr/inc
 KDL_FLAGS    := -std=c++17 -O2 -g $(SAN) -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 \
                 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 -I/usr/include/eigen3 -Isrc
 LDLIBS       := -lm
+# URDF import (src/urdf_io.cpp): Debian's liburdfdom-dev
+URDF_LIBS    := $(shell pkg-config --libs urdfdom 2>/dev/null || echo -lurdfdom_model -lconsole_bridge)
 
 LIB_C   := $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_CXX := $(wildcard src/*.cpp)
@@ -44,7 +46,7 @@ GEN_PY   := $(BUILD)/gen/py/.stamp
 GEN_H    := $(LCM_TYPES:src/%.lcm=$(GEN_C)/%.h)
 LIB_OBJ  += $(LCM_TYPES:src/%.lcm=$(BUILD)/gen/%.o)
 ALL_CFLAGS += -I$(GEN_C)
-LDLIBS   := $(LCM_LIBS) -lpthread $(LDLIBS)
+LDLIBS   := $(LCM_LIBS) $(URDF_LIBS) -lpthread $(LDLIBS)
 LIB     := $(BUILD)/libdhsolve.a
 BIN     := dhsolve$(if $(filter 1,$(SANITIZE)),-san,)
 
@@ -54,6 +56,8 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)
 
 DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
             python3-venv iproute2 clang valgrind parallel man-db groff-base jq
+# urdf import: the URDF parser
+DEB_PKGS += liburdfdom-dev
 # tests/test_lcm_netns.sh: the udpm self-test failure check needs a firewall rule
 DEB_PKGS += nftables
 

@@ -164,6 +164,6 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
-extern const verb verb_urdf;
+extern const verb verb_urdf, verb_import;
 
 #endif

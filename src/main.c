@@ -63,7 +63,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
-    &verb_urdf,
+    &verb_urdf, &verb_import,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 

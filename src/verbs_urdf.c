@@ -1,7 +1,11 @@
 /* verbs_urdf.c - urdf (the robot as URDF, urdf_out.c) and import (a URDF as a robot
  * file, urdf_in.c over the urdfdom shim urdf_io.cpp). */
 #include "cli.h"
+#include "urdf_in.h"
+#include "urdf_io.h"
 #include "urdf_out.h"
+
+#include <errno.h>
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,3 +37,40 @@ static int run_urdf(ctx *c)
 
 const verb verb_urdf = { .name = "urdf", .run = run_urdf, .opts = OPT_URDF,
     .summary = "the robot as URDF on stdout (--tree: couplings as independent joints)" };
+
+/* import FILE.urdf: ROBOT is the URDF; the robot file on stdout */
+static int run_import(ctx *c)
+{
+    const char *path = c->o->robot;
+    FILE *f = fopen(path, "rb");
+    if (!f) { snprintf(c->err, sizeof c->err, "dhsolve: %.150s: %s", path, strerror(errno)); return EXIT_SYSTEM; }
+    size_t cap = 1 << 16, len = 0;
+    char *text = malloc(cap);
+    for (size_t got; text && (got = fread(text + len, 1, cap - len, f)) > 0;) {
+        len += got;
+        if (len == cap) { char *t = realloc(text, cap *= 2); if (!t) { free(text); text = NULL; } else text = t; }
+    }
+    int rd = ferror(f);
+    fclose(f);
+    if (!text || rd) {
+        free(text);
+        snprintf(c->err, sizeof c->err, "dhsolve: %.150s: %s", path, rd ? "read error" : "out of memory");
+        return EXIT_SYSTEM;
+    }
+    char err[200];
+    dhu_urdf *u = dhu_urdf_parse(text, len, err, sizeof err);
+    free(text);
+    if (!u) { snprintf(c->err, sizeof c->err, "%.50s: %s", path, err); return EXIT_ROBOT; }
+    int r = dh_urdf_import(u, path, c->o->tip, c->o->import_convention, c->out, err, sizeof err);
+    dhu_urdf_free(u);
+    if (r) {
+        dh_out_drop_record(c->out);
+        snprintf(c->err, sizeof c->err, "%.50s: %s", path, err);
+        return strcmp(err, "out of memory") ? EXIT_ROBOT : EXIT_SYSTEM;
+    }
+    if (dh_out_end_record(c->out)) { snprintf(c->err, sizeof c->err, "dhsolve: out of memory"); return EXIT_SYSTEM; }
+    return 0;
+}
+
+const verb verb_import = { .name = "import", .file = run_import, .opts = OPT_IMPORT,
+    .summary = "a URDF serial chain as a robot file on stdout (--tip, --convention)" };

@@ -152,4 +152,163 @@ robots = sorted(f"robots/{f}" for f in os.listdir("robots") if f.endswith(".dh")
 for r in robots:
     export_robot(r)
 
+
+# ---- import: numpy's FK of the URDF itself ----
+
+def rpy_R(r, p, y):
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx
+
+
+def homog(R, p):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def urdf_chain(urdf, tip):
+    """the joints from the root to tip, each (type, origin 4x4, unit axis)"""
+    root = ET.fromstring(urdf)
+    by_child = {j.find("child").get("link"): j for j in root.findall("joint")}
+    chain, link = [], tip
+    while link in by_child:
+        j = by_child[link]
+        o = j.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        a = j.find("axis")
+        ax = np.array([float(v) for v in (a.get("xyz") if a is not None else "1 0 0").split()])
+        chain.append((j.get("type"), homog(rpy_R(*rpy), xyz), ax / np.linalg.norm(ax), j.get("name")))
+        link = j.find("parent").get("link")
+    return chain[::-1]
+
+
+def urdf_fk(chain, q):
+    T, k = np.eye(4), 0
+    for typ, X, u, _ in chain:
+        T = T @ X
+        if typ == "fixed":
+            continue
+        v = q[k]
+        k += 1
+        if typ == "prismatic":
+            M = homog(np.eye(3), u * v)
+        else:
+            K = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+            M = homog(np.eye(3) + np.sin(v) * K + (1 - np.cos(v)) * K @ K, [0, 0, 0])
+        T = T @ M
+    return T
+
+
+def moving(chain):
+    return [c for c in chain if c[0] != "fixed"]
+
+
+def states(chain, count):
+    Q = []
+    for _ in range(count):
+        Q.append([rng.uniform(-0.4, 0.4) if c[0] == "prismatic" else rng.uniform(-np.pi, np.pi) for c in moving(chain)])
+    return np.array(Q)
+
+
+def recs(Q):
+    return "".join(" ".join(repr(float(x)) for x in q) + "\n" for q in Q)
+
+
+def fk_rows(robot, Q):
+    rc, out, err = run(["fk", robot, "--limits", "ignore"], recs(Q))
+    return rows(out) if rc == 0 and out.strip() else np.zeros((0, 16))
+
+
+def import_case(name, tip, tmp):
+    path = f"tests/urdf/{name}.urdf"
+    urdf = open(path).read()
+    chain = urdf_chain(urdf, tip)
+    Q = states(chain, 8)
+    want = np.array([urdf_fk(chain, q).reshape(16) for q in Q])
+    args = ["import", path] + (["--tip", tip] if tip != default_tip(urdf) else [])
+    for conv in ("standard", "modified"):
+        rc, text, err = run(args + ["--convention", conv])
+        robot = os.path.join(tmp, f"{name}-{conv}.dh")
+        open(robot, "w").write(text)
+        got = fk_rows(robot, Q)
+        tap.check(rc == 0 and close(got, want, 1e-12), f"import {name} ({conv}): fk equals the URDF's own FK within 1e-12 at 8 random states",
+                  f"rc {rc} {err}\nworst {worst(got, want)}")
+        notes = [l for l in text.splitlines() if l.startswith("note")]
+        tap.check(len(notes) >= 4 and all(f"'{c[3]}'" in text for c in moving(chain)),
+                  f"import {name} ({conv}): notes say the choices and name every URDF joint", "\n".join(notes))
+        # round trip: urdf of the imported robot, its FK from the URDF text again
+        rc2, back, err2 = run(["urdf", robot])
+        bchain = urdf_chain(back, default_tip(back))
+        got2 = np.array([urdf_fk(bchain, q).reshape(16) for q in Q])
+        tap.check(rc2 == 0 and close(got2, want, 1e-12), f"import {name} ({conv}) | urdf: the URDF's FK is the original's within 1e-12",
+                  f"{err2}\nworst {worst(got2, want)}")
+        limits = {c[3]: c for c in moving(chain)}
+        root = ET.fromstring(urdf)
+        lim = [(j.get("name"), float(j.find("limit").get("lower")), float(j.find("limit").get("upper")))
+               for j in root.findall("joint") if j.get("name") in limits and j.get("type") in ("revolute", "prismatic")]
+        lines = [l.split() for l in text.splitlines() if l.startswith("limit")]
+        tap.check(len(lines) == len(lim) and all(float(l[2]) == lo and float(l[3]) == hi for l, (_, lo, hi) in zip(lines, lim)),
+                  f"import {name} ({conv}): the URDF's limits carried", f"{lines}\n{lim}")
+        if pin is None:
+            tap.skip(f"import {name} ({conv}): D equals pin's mass matrix of the URDF", "pinocchio is not installed")
+            continue
+        model = pin.buildModelFromXML(urdf)
+        data = model.createData()
+        Dd = rows(run(["dyn", robot, "--limits", "ignore"], recs(np.hstack([Q, np.zeros_like(Q)])))[1])
+        n = Q.shape[1]
+        bad = []
+        names = [c[3] for c in moving(chain)]
+        for s_, q in enumerate(Q):
+            qp = pin.neutral(model)
+            for k, nm in enumerate(names):
+                jm = model.joints[model.getJointId(nm)]
+                if jm.nq == 2:
+                    qp[jm.idx_q], qp[jm.idx_q + 1] = np.cos(q[k]), np.sin(q[k])
+                else:
+                    qp[jm.idx_q] = q[k]
+            M = pin.crba(model, data, qp)
+            M = np.triu(M) + np.triu(M, 1).T
+            idx = [model.joints[model.getJointId(nm)].idx_v for nm in names]
+            M = M[np.ix_(idx, idx)]
+            if not close(Dd[s_][: n * n], M.reshape(-1), 1e-9):
+                bad.append(f"state {s_}: D off by {worst(Dd[s_][: n * n], M.reshape(-1))}")
+        tap.check(not bad, f"import {name} ({conv}): D equals pin's mass matrix of the URDF at 8 random states", "\n".join(bad))
+
+
+def default_tip(urdf):
+    root = ET.fromstring(urdf)
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}
+    leaves = [l.get("name") for l in root.findall("link") if l.get("name") not in parents]
+    return leaves[0] if len(leaves) == 1 else None
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    for name, tip in (("ur5", "ee_link"), ("panda", "panda_hand"), ("gantry", "tcp"), ("tilted", "tip")):
+        import_case(name, tip, tmp)
+
+    # shipped robots: urdf then import then fk, both conventions
+    for r in robots:
+        name = os.path.basename(r)[:-3]
+        if name in REFUSED:
+            continue
+        n = info(r)["n"]
+        rc, urdf, _ = run(["urdf", r])
+        u = os.path.join(tmp, name + ".urdf")
+        open(u, "w").write(urdf)
+        chain = urdf_chain(urdf, default_tip(urdf))
+        Q = states(chain, 6)
+        want = fk_rows(r, Q)
+        ok = True
+        for conv in ("standard", "modified"):
+            rc, text, err = run(["import", u, "--convention", conv])
+            back = os.path.join(tmp, f"{name}-{conv}.dh")
+            open(back, "w").write(text)
+            got = fk_rows(back, Q)
+            ok &= rc == 0 and close(got, want, 1e-12)
+        tap.check(ok, f"urdf {name} | import (standard, modified): fk equal within 1e-12 at 6 random states", err)
+
 sys.exit(tap.done())
