@@ -29,7 +29,7 @@ KDL_FLAGS    := -std=c++17 -O2 -g $(SAN) -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MAX_
                 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 -I/usr/include/eigen3 -Isrc
 LDLIBS       := -lm
 # URDF import (src/urdf_io.cpp): Debian's liburdfdom-dev
-URDF_LIBS    := $(shell pkg-config --libs urdfdom 2>/dev/null || echo -lurdfdom_model -lconsole_bridge)
+URDF_LIBS    := $(shell pkg-config --libs urdfdom 2>/dev/null || echo -lurdfdom_model -lconsole_bridge) -ltinyxml
 
 LIB_C   := $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_CXX := $(wildcard src/*.cpp)
@@ -57,7 +57,7 @@ TEST_BIN := $(TEST_C:tests/%.c=$(BUILD)/tests/%) $(TEST_CXX:tests/%.cpp=$(BUILD)
 DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev liborocos-kdl-dev \
             python3-venv iproute2 clang valgrind parallel man-db groff-base jq
 # urdf import: the URDF parser
-DEB_PKGS += liburdfdom-dev
+DEB_PKGS += liburdfdom-dev libtinyxml-dev
 # tests/test_lcm_netns.sh: the udpm self-test failure check needs a firewall rule
 DEB_PKGS += nftables
 

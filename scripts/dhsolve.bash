@@ -67,6 +67,8 @@ _dhsolve()
             --steps | --every | --rate | --count | --channel | --listen | --lcm)
             return 0 ;;
         --range) ;;
+        --convention) choices="standard modified" ;;
+        --tip) ;;
     esac
     if [[ -n $choices ]]; then
         COMPREPLY=($(compgen -W "$choices" -- "$val"))
@@ -86,7 +88,7 @@ _dhsolve()
         case $w in
             -f | --format | --pose | --frame | --limits | --task | --torque | --tol | --residual | \
                 --iterations | --restarts | --seed | --grid | --samples | --range | --dt | --time | --steps | \
-                --every | --rate | --count | --channel | --listen)
+                --every | --rate | --count | --channel | --listen | --tip | --convention)
                 [[ ${words[i + 1]:-} == "=" ]] && ((i++))
                 ((i++)); continue ;;
             =) ((i++)); continue ;;
@@ -97,6 +99,15 @@ _dhsolve()
         ((n == 1)) && verb=$w
         ((n == 2)) && robot=$w
     done
+    # import: URDF files, and --tip the URDF's link names
+    if [[ $verb == import ]]; then
+        if [[ $prev == --tip ]]; then
+            [[ -n $robot ]] && COMPREPLY=($(compgen -W "$(grep -o '<link name="[^"]*"' "$robot" 2>/dev/null | cut -d'"' -f2)" -- "$cur"))
+        elif ((n == 1)); then
+            COMPREPLY=($(compgen -f -X '!*.urdf' -- "$cur") $(compgen -d -S / -- "$cur"))
+        fi
+        return 0
+    fi
     if [[ $prev == --range ]]; then
         if [[ -n $robot ]]; then
             local k nq

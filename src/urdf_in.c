@@ -4,8 +4,9 @@
  *   standard: frame 0 on the first axis at the foot of the world origin, x0 = x1;
  *   modified: frame 0 = frame 1 at q1 = 0;
  *   parallel axes: the normal through the previous frame's origin (d = 0);
- *   intersecting axes: x = z_prev x z_next, the origin at the intersection;
- *   coincident axes: x as the previous frame's (a = 0, d = 0);
+ *   intersecting axes: x = +-(z_prev x z_next), the sign nearer the previous x (the
+ *   root's x for the first), the origin at the intersection;
+ *   coincident axes: x as the previous frame's, made perpendicular (a = 0, d = 0);
  *   the last frame: on the last axis at the foot of the tip's origin, x as the frame before;
  *   a joint's z points along its URDF axis, so each DH coordinate is the URDF joint value.
  * fixed joints fold in: before the first joint into 'base', after the last into 'tool',
@@ -13,6 +14,7 @@
  * summed and re-expressed about their common centre of mass in the DH link frame. */
 #include "urdf_in.h"
 #include "kin.h"
+#include "la.h"
 #include "model.h"
 #include "numio.h"
 #include "urdf_out.h"
@@ -72,6 +74,16 @@ static void perp(const double *u, double *x)
     double d = dot(e, u);
     for (int i = 0; i < 3; i++) x[i] = e[i] - d * u[i];
     scale(x, 1 / norm(x));
+}
+
+/* ref made perpendicular to u and unit; perp(u) when ref is along u */
+static void perp_to(const double *u, const double *ref, double *x)
+{
+    double d = dot(ref, u);
+    for (int i = 0; i < 3; i++) x[i] = ref[i] - d * u[i];
+    double l = norm(x);
+    if (l < 1e-6) perp(u, x);
+    else scale(x, 1 / l);
 }
 
 /* foot of point p on the line (a, u) */
@@ -158,13 +170,33 @@ static int xform(dh_out *o, const dh_frame *f)
 
 static int isalnum_c(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9'); }
 
-/* a name the robot file takes: letters, digits, _ and - */
+/* a name the robot file takes (robotfile.c): a letter or _ first, then letters, digits and
+ * _, at most 63 bytes; every other byte as _, and not an xform word (tool tz ...) */
 static void clean(const char *s, char *d, size_t n)
 {
     size_t k = 0;
-    for (; *s && k + 1 < n; s++) d[k++] = (isalnum_c(*s) || *s == '_' || *s == '-') ? *s : '_';
+    if (*s >= '0' && *s <= '9') d[k++] = '_';
+    for (; *s && k + 1 < n; s++) d[k++] = (isalnum_c(*s) || *s == '_') ? *s : '_';
     d[k] = 0;
     if (!k) snprintf(d, n, "robot");
+    if (k == 2 && strchr("tr", d[0]) && strchr("xyz", d[1])) { d[2] = '_'; d[3] = 0; }
+}
+
+/* s as one line of a robot file: ASCII, a control byte or any other as '?' (a name may
+ * hold a newline, or bytes that are not UTF-8) */
+static const char *shown(const char *s, char *b, size_t n)
+{
+    size_t k = 0;
+    for (; *s && k + 1 < n; s++) b[k++] = (unsigned char)*s < 0x20 || (unsigned char)*s >= 0x7f ? '?' : *s;
+    b[k] = 0;
+    return b;
+}
+
+static int finite_n(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
 }
 
 #define MAXJ DH_MAX_Q
@@ -250,6 +282,12 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
         dh_frame X;
         pose_frame(j->xyz, j->quat, &X);
         mul(&W, &X, &W);
+        if (!finite_n(W.p, 3)) { snprintf(err, nerr, "joint '%.100s': the numbers overflow a double here", j->name); return -1; }
+        if (!finite_n(j->xyz, 3) || !finite_n(j->quat, 4) || !finite_n(j->axis, 3) ||
+            (j->has_limit && (!isfinite(j->lo) || !isfinite(j->hi))) || !finite_n(X.R, 9)) {
+            snprintf(err, nerr, "joint '%.100s': a number is not finite", j->name);
+            return -1;
+        }
         if (j->type == DHU_J_OTHER) { snprintf(err, nerr, "joint '%.100s': a floating or planar joint is not a DH joint", j->name); return -1; }
         if (j->type == DHU_J_FIXED) nfixed++;
         else {
@@ -269,7 +307,18 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
         for (int i = 0; i < u->nlink; i++) {
             const dhu_urdf_link *L = &u->link[i];
             if (strcmp(L->name, j->child) || !L->has_inertial) continue;
-            if (!(L->mass >= 0) || !isfinite(L->mass)) { snprintf(err, nerr, "link '%.100s': bad mass", L->name); return -1; }
+            double iv[6] = { L->ixx, L->ixy, L->ixz, L->iyy, L->iyz, L->izz };
+            if (!(L->mass >= 0) || !isfinite(L->mass) || !finite_n(iv, 6) || !finite_n(L->xyz, 3) || !finite_n(L->quat, 4)) {
+                snprintf(err, nerr, "link '%.100s': the mass must be >= 0 and the inertial numbers finite", L->name);
+                return -1;
+            }
+            /* as the loader will check it (model.c): no negative principal moment */
+            double It[9] = { L->ixx, L->ixy, L->ixz, L->ixy, L->iyy, L->iyz, L->ixz, L->iyz, L->izz }, w[3], imax = 0;
+            for (int k = 0; k < 9; k++) imax = fmax(imax, fabs(It[k]));
+            if (dhe_sym_eig(3, It, w) || w[0] < -1e-12 * imax) {
+                snprintf(err, nerr, "link '%.100s': the inertia tensor is not positive semi-definite (smallest moment %g)", L->name, w[0]);
+                return -1;
+            }
             dh_frame C, Wc;
             pose_frame(L->xyz, L->quat, &C);
             mul(&W, &C, &Wc);
@@ -282,6 +331,10 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
                     Iw[3 * r + c] = s;
                 }
             body_add(&bd[n], L->mass, Wc.p, Iw);
+            if (!isfinite(bd[n].m) || !finite_n(bd[n].c, 3) || !finite_n(bd[n].I, 9)) {
+                snprintf(err, nerr, "link '%.100s': the inertial numbers overflow a double here", L->name);
+                return -1;
+            }
         }
     }
     tipW = W;
@@ -316,7 +369,7 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
 
     /* the DH frames in the world at q = 0 */
     dh_frame F[MAXJ + 1];
-    double x[3], h[3], f1[3], f2[3], zero[3] = { 0, 0, 0 };
+    double x[3], h[3], f1[3], f2[3], zero[3] = { 0, 0, 0 }, wx[3] = { 1, 0, 0 };
     int kinds[4] = { 0, 0, 0, 0 };
     if (conv == DH_STANDARD) {
         /* frame i-1 on axis i */
@@ -326,11 +379,13 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
         for (int i = 1; i < n; i++) {
             int k = normal(ax[i - 1].a, ax[i - 1].u, ax[i].a, ax[i].u, os[i - 1], f1, f2, x);
             kinds[k]++;
-            if (k == COINCIDENT) { if (i == 1) perp(ax[0].u, x); else memcpy(x, xs[i - 1], sizeof x); }
+            const double *ref = i == 1 ? wx : xs[i - 1];
+            if (k == COINCIDENT) perp_to(ax[i - 1].u, ref, x);
+            if (k == CROSSING && dot(x, ref) < 0) scale(x, -1);
             memcpy(xs[i], x, sizeof x);
             memcpy(os[i], f2, sizeof f2);
         }
-        if (n == 1) perp(ax[0].u, xs[1]);
+        if (n == 1) perp_to(ax[0].u, wx, xs[1]);
         memcpy(xs[0], xs[1], sizeof xs[0]);
         foot(tipW.p, ax[n - 1].a, ax[n - 1].u, os[n]);
         if (n > 1) memcpy(xs[n], xs[n - 1], sizeof xs[n]);
@@ -343,7 +398,7 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
         for (int i = 1; i <= n; i++) {
             if (i == n) {
                 memcpy(os[i], h, sizeof h);
-                if (n == 1) perp(ax[0].u, xs[1]);
+                if (n == 1) perp_to(ax[0].u, wx, xs[1]);
                 else {
                     double d = dot(xs[i - 1], ax[i - 1].u);
                     for (int c = 0; c < 3; c++) xs[i][c] = xs[i - 1][c] - d * ax[i - 1].u[c];
@@ -354,7 +409,9 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
             }
             int k = normal(ax[i - 1].a, ax[i - 1].u, ax[i].a, ax[i].u, h, f1, f2, x);
             kinds[k]++;
-            if (k == COINCIDENT) { if (i == 1) perp(ax[0].u, x); else memcpy(x, xs[i - 1], sizeof x); }
+            const double *ref = i == 1 ? wx : xs[i - 1];
+            if (k == COINCIDENT) perp_to(ax[i - 1].u, ref, x);
+            if (k == CROSSING && dot(x, ref) < 0) scale(x, -1);
             memcpy(xs[i], x, sizeof x);
             memcpy(os[i], f1, sizeof f1);
             memcpy(h, f2, sizeof f2);
@@ -391,7 +448,12 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
         double e = 0;
         for (int k = 0; k < 9; k++) e = fmax(e, fabs(B.R[k] - A.R[k]));
         for (int k = 0; k < 3; k++) e = fmax(e, fabs(B.p[k] - A.p[k]));
-        if (!(e < 1e-9)) {
+        double scale_ = 1 + fabs(A.p[0]) + fabs(A.p[1]) + fabs(A.p[2]);
+        if (!isfinite(aa[i] + al[i] + dd[i] + th[i])) {
+            snprintf(err, nerr, "joint '%.100s': the numbers overflow a double here", ax[i - 1].j->name);
+            return -1;
+        }
+        if (!(e < 1e-9 * scale_)) {
             snprintf(err, nerr, "joint '%.100s': internal error: the DH frames do not fit (%g)", ax[i - 1].j->name, e);
             return -1;
         }
@@ -403,16 +465,17 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
     clean(leaf, tool, sizeof tool);
     int r = dh_out_printf(o, "format 1\nrobot      %s\nconvention %s\nangles     rad\ngravity    0 0 -9.81\n\n", name,
                           conv == DH_STANDARD ? "standard" : "modified");
-    r = r || dh_out_printf(o, "source Imported by dhsolve import from %s (URDF robot '%s').\n", file, name);
+    char s1[300], s2[130];
+    r = r || dh_out_printf(o, "source Imported by dhsolve import from %s (URDF robot '%s').\n", shown(file, s1, sizeof s1), name);
     r = r || dh_out_printf(o, "note   %d joints from '%s' to '%s'; %d fixed joints folded into base, tool and links.\n",
-                           n, u->root, leaf, nfixed);
+                           n, shown(u->root, s1, sizeof s1), shown(leaf, s2, sizeof s2), nfixed);
     r = r || dh_out_text(o, "note   qI is the value of URDF joint I below; each DH z points along its joint's URDF axis.\n");
     r = r || dh_out_text(o, "note   Gravity is not in URDF: 0 0 -9.81 in the URDF root frame is assumed.\n");
     if (conv == DH_STANDARD) r = r || dh_out_text(o, "note   Frame 0: on axis 1 at the foot of the root origin, x0 = x1.\n");
     else r = r || dh_out_text(o, "note   Frame 0: frame 1 at q1 = 0.\n");
     if (kinds[PARALLEL]) r = r || dh_out_printf(o, "note   %d pairs of parallel axes: the common normal through the previous origin (d = 0).\n", kinds[PARALLEL]);
-    if (kinds[CROSSING]) r = r || dh_out_printf(o, "note   %d pairs of intersecting axes: x = z_prev x z_next at the intersection.\n", kinds[CROSSING]);
-    if (kinds[COINCIDENT]) r = r || dh_out_printf(o, "note   %d pairs of coincident axes: x as the previous frame's.\n", kinds[COINCIDENT]);
+    if (kinds[CROSSING]) r = r || dh_out_printf(o, "note   %d pairs of intersecting axes: x = +-(z_prev x z_next) at the intersection, the sign nearer the previous x.\n", kinds[CROSSING]);
+    if (kinds[COINCIDENT]) r = r || dh_out_printf(o, "note   %d pairs of coincident axes: x as the previous frame's (a = 0, d = 0).\n", kinds[COINCIDENT]);
     r = r || dh_out_text(o, "note   The last frame: on the last axis at the foot of the tip origin, x as the frame before.\n");
     if (u->nlink > np + 1)
         r = r || dh_out_printf(o, "note   %d links off the chain (and their joints) are left out.\n", u->nlink - np - 1);
@@ -422,8 +485,9 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
     if (fixed_mass > 0) r = r || numtext(o, "note   Mass fixed to the root (before joint 1) is left out: ", fixed_mass) || dh_out_text(o, " kg.\n");
     for (int i = 0; i < n; i++)
         if (ax[i].j->mimic)
-            r = r || dh_out_printf(o, "note   link %d: URDF joint '%s', a <mimic> of '%s'.\n", i + 1, ax[i].j->name, ax[i].j->mimic_of);
-        else r = r || dh_out_printf(o, "note   q%d: URDF joint '%s'.\n", ax[i].q + 1, ax[i].j->name);
+            r = r || dh_out_printf(o, "note   link %d: URDF joint '%s', a <mimic> of '%s'.\n", i + 1,
+                                   shown(ax[i].j->name, s1, sizeof s1), shown(ax[i].j->mimic_of, s2, sizeof s2));
+        else r = r || dh_out_printf(o, "note   q%d: URDF joint '%s'.\n", ax[i].q + 1, shown(ax[i].j->name, s1, sizeof s1));
     r = r || dh_out_text(o, "\nbase ") || xform(o, &F[0]) || dh_out_text(o, "\n\n#     d  a  alpha  theta\n");
     for (int i = 1; i <= n && !r; i++) {
         int pr = ax[i - 1].type == DH_PRISMATIC;

@@ -4,12 +4,14 @@
 #include "urdf_io.h"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <map>
 #include <string>
 
 namespace {
@@ -22,11 +24,98 @@ void pose(const urdf::Pose &p, double xyz[3], double q[4])
     q[0] = p.rotation.w; q[1] = p.rotation.x; q[2] = p.rotation.y; q[3] = p.rotation.z;
 }
 
+// urdfdom says why it failed through console_bridge: keep its first error (not printed)
+struct first_error : console_bridge::OutputHandler {
+    std::string text;
+    void log(const std::string &t, console_bridge::LogLevel level, const char *, int) override
+    {
+        if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && text.empty()) text = t;
+    }
+};
+
+struct capture {
+    first_error h;
+    capture()
+    {
+        console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+        console_bridge::useOutputHandler(&h);
+    }
+    ~capture() { console_bridge::restorePreviousOutputHandler(); }
+};
+
+// a joint whose parent is its child makes a link its own child in urdfdom's tree: a
+// cycle of shared pointers that would never be freed.  the guard cuts every link's child
+// lists when the model goes, however the parse ends
+struct cut_cycles {
+    urdf::ModelInterfaceSharedPtr m;
+    ~cut_cycles()
+    {
+        if (!m) return;
+        for (auto &kv : m->links_) {
+            kv.second->child_links.clear();
+            kv.second->child_joints.clear();
+        }
+    }
+};
+
+// the joint graph before urdfdom builds its tree: a link that is the child of two joints
+// or a loop of joints makes urdfdom 3's parser fail with its links holding each other
+// (a leak), so say it here.  1 with err filled when the graph is not a tree
+int graph_error(const std::string &text, char *err, size_t nerr)
+{
+    TiXmlDocument doc;
+    doc.Parse(text.c_str());
+    if (doc.Error()) return 0;      // urdfdom says what is wrong
+    TiXmlElement *robot = doc.FirstChildElement("robot");
+    if (!robot) return 0;
+    std::map<std::string, std::pair<std::string, std::string>> up;    // child -> (parent, joint)
+    for (TiXmlElement *j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+        TiXmlElement *p = j->FirstChildElement("parent"), *c = j->FirstChildElement("child");
+        const char *name = j->Attribute("name");
+        const char *pl = p ? p->Attribute("link") : nullptr, *cl = c ? c->Attribute("link") : nullptr;
+        if (!pl || !cl || !name) continue;
+        auto it = up.find(cl);
+        if (it != up.end()) {
+            std::snprintf(err, nerr, "joint '%.60s': link '%.60s' is already the child of joint '%.60s'", name, cl,
+                          it->second.second.c_str());
+            return 1;
+        }
+        up[cl] = { pl, name };
+    }
+    for (const auto &kv : up) {
+        std::string l = kv.first;
+        for (size_t k = 0; k <= up.size(); k++) {
+            auto it = up.find(l);
+            if (it == up.end()) break;
+            if (k == up.size() || it->second.first == kv.first) {
+                std::snprintf(err, nerr, "joint '%.60s': the joints form a loop through link '%.60s'",
+                              kv.second.second.c_str(), kv.first.c_str());
+                return 1;
+            }
+            l = it->second.first;
+        }
+    }
+    return 0;
+}
+
 dhu_urdf *parse(const char *text, size_t len, char *err, size_t nerr)
 {
-    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
-    urdf::ModelInterfaceSharedPtr m = urdf::parseURDF(std::string(text, len));
-    if (!m) { std::snprintf(err, nerr, "not a valid URDF (urdfdom could not read it)"); return nullptr; }
+    // TinyXML 2.6 (urdfdom's parser) steps over a UTF-8 sequence by its lead byte's length,
+    // over the terminating NUL when the text ends inside one: NUL padding keeps it inside
+    std::string xml(text, len);
+    xml.append(8, '\0');
+    if (graph_error(xml, err, nerr)) return nullptr;
+    capture c;
+    cut_cycles g{ urdf::parseURDF(xml) };
+    const urdf::ModelInterfaceSharedPtr &m = g.m;
+    if (!m) {
+        // one line: urdfdom's messages may hold newlines
+        std::string t = c.h.text.empty() ? "urdfdom could not read it" : c.h.text;
+        for (char &ch : t)
+            if (ch == '\n' || ch == '\r') ch = ' ';
+        std::snprintf(err, nerr, "not a valid URDF: %.150s", t.c_str());
+        return nullptr;
+    }
     dhu_urdf *u = static_cast<dhu_urdf *>(std::calloc(1, sizeof *u));
     if (!u) { std::snprintf(err, nerr, "out of memory"); return nullptr; }
     copy(u->name, sizeof u->name, m->getName());

@@ -38,6 +38,14 @@ static int run_urdf(ctx *c)
 const verb verb_urdf = { .name = "urdf", .run = run_urdf, .opts = OPT_URDF,
     .summary = "the robot as URDF on stdout (--tree: couplings as independent joints)" };
 
+/* "FILE: message" as one line, whatever bytes the URDF's names hold */
+static void one_line(char *out, size_t n, const char *path, const char *msg)
+{
+    snprintf(out, n, "%.100s: %.150s", path, msg);
+    for (char *p = out; *p; p++)
+        if ((unsigned char)*p < 0x20) *p = '?';
+}
+
 /* import FILE.urdf: ROBOT is the URDF; the robot file on stdout */
 static int run_import(ctx *c)
 {
@@ -60,12 +68,15 @@ static int run_import(ctx *c)
     char err[200];
     dhu_urdf *u = dhu_urdf_parse(text, len, err, sizeof err);
     free(text);
-    if (!u) { snprintf(c->err, sizeof c->err, "%.50s: %s", path, err); return EXIT_ROBOT; }
+    if (!u) {
+        one_line(c->err, sizeof c->err, path, err);
+        return EXIT_ROBOT;
+    }
     int r = dh_urdf_import(u, path, c->o->tip, c->o->import_convention, c->out, err, sizeof err);
     dhu_urdf_free(u);
     if (r) {
         dh_out_drop_record(c->out);
-        snprintf(c->err, sizeof c->err, "%.50s: %s", path, err);
+        one_line(c->err, sizeof c->err, path, err);
         return strcmp(err, "out of memory") ? EXIT_ROBOT : EXIT_SYSTEM;
     }
     if (dh_out_end_record(c->out)) { snprintf(c->err, sizeof c->err, "dhsolve: out of memory"); return EXIT_SYSTEM; }

@@ -42,7 +42,12 @@ $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@.o
 	$(FUZZ_CXX) -fsanitize=fuzzer,address,undefined $@.o $(FUZZ_OBJ) $(FUZZ_LIBS) -o $@ -lm
 
-.SECONDARY: $(FUZZ_OBJ) $(FUZZ_LCM_OBJ)
+# URDF import (fuzz_urdf): urdfdom through the shim, the DH frames, the writer
+FUZZ_URDF_OBJ := $(patsubst %,$(FUZZ_BUILD)/%.o,urdf_io urdf_in urdf_out out)
+$(FUZZ_BUILD)/fuzz_urdf: $(FUZZ_URDF_OBJ)
+$(FUZZ_BUILD)/fuzz_urdf: FUZZ_LIBS = $(FUZZ_URDF_OBJ) $(URDF_LIBS)
+
+.SECONDARY: $(FUZZ_OBJ) $(FUZZ_LCM_OBJ) $(FUZZ_URDF_OBJ)
 fuzz-build: $(FUZZ_BIN)
 
 fuzz: $(FUZZ_BIN)

@@ -218,12 +218,37 @@ cmd | - | solve tests/good/limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'd
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
 # the verb table: which options apply where (issue 10 item 2), run-verb errors by value (issue 17 F6)
 cmd | - | ik tests/bad/good_limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
-cmd | - | info tests/bad/good_limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
+cmd | - | info tests/bad/good_limits.dh --lcm | 2 | dhsolve: --lcm applies to fk, jac, rank, ik, scan, dyn, id, fd and sim only\nTry 'dhsolve --help' for more information.
 cmd | - | ik tests/bad/good_limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/good_limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
 cmd | - | dyn tests/bad/good_limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
 cmd | - | sim tests/bad/good_limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
+# urdf and import (issue 15): malformed URDFs name the joint or link; what URDF cannot say names the robot file's line
+cmd | - | import tests/bad/urdf_notxml_bad.urdf | 3 | tests/bad/urdf_notxml_bad.urdf: not a valid URDF: Error document empty.
+cmd | - | import tests/bad/urdf_norobot_bad.urdf | 3 | tests/bad/urdf_norobot_bad.urdf: not a valid URDF: Could not find the 'robot' element in the xml file
+cmd | - | import tests/bad/urdf_nochild_bad.urdf | 3 | tests/bad/urdf_nochild_bad.urdf: not a valid URDF: Failed to build tree: child link [zz] of joint [j2] not found
+cmd | - | import tests/bad/urdf_nan_bad.urdf | 3 | tests/bad/urdf_nan_bad.urdf: not a valid URDF: Unable to parse component [nan] to a double (while parsing a vector value)
+cmd | - | import tests/bad/urdf_selfloop_bad.urdf | 3 | tests/bad/urdf_selfloop_bad.urdf: joint 'j2': the joints form a loop through link 'c'
+cmd | - | import tests/bad/urdf_twoparents_bad.urdf | 3 | tests/bad/urdf_twoparents_bad.urdf: joint 'j3': link 'b' is already the child of joint 'j1'
+cmd | - | import tests/bad/urdf_loop_bad.urdf | 3 | tests/bad/urdf_loop_bad.urdf: joint 'j3': the joints form a loop through link 'c'
+cmd | - | import tests/bad/urdf_floating_bad.urdf | 3 | tests/bad/urdf_floating_bad.urdf: joint 'wheel': a floating or planar joint is not a DH joint
+cmd | - | import tests/bad/urdf_zeroaxis_bad.urdf | 3 | tests/bad/urdf_zeroaxis_bad.urdf: joint 'elbow': the axis is zero
+cmd | - | import tests/bad/urdf_inertia_bad.urdf | 3 | tests/bad/urdf_inertia_bad.urdf: link 'c': the inertia tensor is not positive semi-definite (smallest moment -1)
+cmd | - | import tests/bad/urdf_mass_bad.urdf | 3 | tests/bad/urdf_mass_bad.urdf: link 'c': the mass must be >= 0 and the inertial numbers finite
+cmd | - | import tests/bad/urdf_tree_bad.urdf | 3 | tests/bad/urdf_tree_bad.urdf: 2 leaf links ('b', 'c'): not a serial chain; --tip LINK names its end
+cmd | - | import tests/bad/urdf_tree_bad.urdf --tip nosuch | 3 | tests/bad/urdf_tree_bad.urdf: link 'nosuch' (--tip): no such link
+cmd | - | import tests/bad/urdf_mimic_bad.urdf --tip d | 3 | tests/bad/urdf_mimic_bad.urdf: joint 'j3': <mimic> of 'j2', which is not a joint of the chain that follows no other
+cmd | - | import tests/bad/urdf_nojoint_bad.urdf | 3 | tests/bad/urdf_nojoint_bad.urdf: link 'c': no moving joint between it and the root
+cmd | - | import tests/bad/urdf_overflow_bad.urdf | 3 | tests/bad/urdf_overflow_bad.urdf: joint 'j3': the numbers overflow a double here
+cmd | - | import tests/bad/nosuch.urdf | 2 | dhsolve: tests/bad/nosuch.urdf: No such file or directory
+cmd | - | import tests/bad | 2 | dhsolve: tests/bad: read error
+cmd | - | import tests/bad/urdf_tree_bad.urdf --convention craig | 2 | dhsolve: --convention must be 'standard' or 'modified', not 'craig'\nTry 'dhsolve --help' for more information.
+cmd | - | fk robots/ur5.dh 0 0 0 0 0 0 --tree | 2 | dhsolve: --tree applies to urdf only\nTry 'dhsolve --help' for more information.
+cmd | - | urdf robots/ur5.dh --tip a | 2 | dhsolve: --tip applies to import only\nTry 'dhsolve --help' for more information.
+cmd | - | urdf robots/planar2-remote.dh | 3 | robots/planar2-remote.dh:29: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
+cmd | - | urdf robots/fivebar.dh | 3 | robots/fivebar.dh:34: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
+cmd | - | urdf tests/bad/number_bad.dh | 3 | tests/bad/number_bad.dh:6:8: bad number '1.2.3'
 EOF
 }
 

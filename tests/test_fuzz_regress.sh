@@ -52,6 +52,24 @@ record() {
     done
 }
 
+# urdf inputs: dhsolve import FILE (both conventions) exits 0 with a robot file that loads
+#   and that urdf writes back, or 3 with one line 'FILE: message' and stdout empty
+urdf() {
+    f=$1
+    for c in standard modified; do
+        "$D" import "$f" --convention $c </dev/null >"$T/imp.dh" 2>"$T/err"
+        rc=$?
+        case $rc in
+        0) "$D" info "$T/imp.dh" >/dev/null 2>"$T/err2" || { echo "import ($c): its robot file does not load: $(head -c 200 "$T/err2")"; return; }
+           "$D" urdf "$T/imp.dh" >/dev/null 2>"$T/err2" || { echo "import ($c) | urdf: $(head -c 200 "$T/err2")"; return; } ;;
+        3) [ -s "$T/imp.dh" ] && { echo "import ($c): exit 3 with output on stdout"; return; }
+           [ "$(wc -l <"$T/err")" = 1 ] || { echo "import ($c): exit 3, $(wc -l <"$T/err") lines on stderr"; return; }
+           grep -q "^$f: ." "$T/err" || { echo "import ($c): exit 3: $(head -c 200 "$T/err")"; return; } ;;
+        *) echo "import ($c): exit $rc: $(head -c 200 "$T/err")"; return ;;
+        esac
+    done
+}
+
 target_of() { b=${1##*/}; echo "${b%%-*}"; }
 
 # every input that once broke something is one test
@@ -59,14 +77,14 @@ for f in tests/fuzz/regress/*; do
     [ -f "$f" ] || continue
     t=$(target_of "$f")
     case $t in
-    robotfile|record) why=$($t "$f") ;;
+    robotfile|record|urdf) why=$($t "$f") ;;
     *) continue ;;   # targets of modules the binary cannot be fed directly (lcm: tests/test_lcm*)
     esac
     if [ -z "$why" ]; then ok "regress $f"; else not_ok "regress $f" "$why"; fi
 done
 
 # the corpus: one test per target
-for t in robotfile record; do
+for t in robotfile record urdf; do
     dir=tests/fuzz/corpus/$t
     [ -d "$dir" ] || continue
     count=0 failed=0 first=

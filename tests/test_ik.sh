@@ -186,7 +186,7 @@ comp dhsolve fk --format = json robots/puma560.dh q
 DHSOLVE_ROBOTS=$PWD/robots comp dhsolve fk pand
 EOS
     PATH="$T/bin:$PATH" bash "$T/comp.bash" > "$T/comp" 2>&1
-    check "$(sed -n 1p "$T/comp" | tr ' ' '\n' | sort | tr '\n' ' ')" "id ik info " "completion: verbs from dhsolve --help"
+    check "$(sed -n 1p "$T/comp" | tr ' ' '\n' | sort | tr '\n' ' ')" "id ik import info " "completion: verbs from dhsolve --help"
     check "$(sed -n 2p "$T/comp")" "robots/ur5.dh" "completion: robot files"
     check "$(sed -n 3p "$T/comp")" "home" "completion: the robot's named configurations"
     check "$(sed -n 4p "$T/comp")" "--pose" "completion: options from dhsolve --help"

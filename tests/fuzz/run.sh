@@ -19,6 +19,7 @@ for bin in "$@"; do
         robotfile) cp robots/*.dh tests/bad/*.dh tests/good/*.dh tests/warn/*.dh "$work"/ 2>/dev/null ;;
         record) cp tests/bad/*.txt "$work"/ 2>/dev/null ;;
         lcm) ;;   # tests/fuzz/corpus/lcm holds encoded joint states
+        urdf) cp tests/urdf/*.urdf tests/bad/*.urdf "$work"/ 2>/dev/null ;;
     esac
     dict=
     [ -f "tests/fuzz/$name.dict" ] && dict=-dict=tests/fuzz/$name.dict
