@@ -469,13 +469,13 @@ int dh_urdf_import(const dhu_urdf *u, const char *file, const char *tip, int con
     r = r || dh_out_printf(o, "source Imported by dhsolve import from %s (URDF robot '%s').\n", shown(file, s1, sizeof s1), name);
     r = r || dh_out_printf(o, "note   %d joints from '%s' to '%s'; %d fixed joints folded into base, tool and links.\n",
                            n, shown(u->root, s1, sizeof s1), shown(leaf, s2, sizeof s2), nfixed);
-    r = r || dh_out_text(o, "note   qI is the value of URDF joint I below; each DH z points along its joint's URDF axis.\n");
+    r = r || dh_out_text(o, "note   Each qI is the value of the URDF joint named below; each DH z points along its joint's URDF axis.\n");
     r = r || dh_out_text(o, "note   Gravity is not in URDF: 0 0 -9.81 in the URDF root frame is assumed.\n");
     if (conv == DH_STANDARD) r = r || dh_out_text(o, "note   Frame 0: on axis 1 at the foot of the root origin, x0 = x1.\n");
     else r = r || dh_out_text(o, "note   Frame 0: frame 1 at q1 = 0.\n");
-    if (kinds[PARALLEL]) r = r || dh_out_printf(o, "note   %d pairs of parallel axes: the common normal through the previous origin (d = 0).\n", kinds[PARALLEL]);
-    if (kinds[CROSSING]) r = r || dh_out_printf(o, "note   %d pairs of intersecting axes: x = +-(z_prev x z_next) at the intersection, the sign nearer the previous x.\n", kinds[CROSSING]);
-    if (kinds[COINCIDENT]) r = r || dh_out_printf(o, "note   %d pairs of coincident axes: x as the previous frame's (a = 0, d = 0).\n", kinds[COINCIDENT]);
+    if (kinds[PARALLEL]) r = r || dh_out_printf(o, "note   %d pair(s) of parallel axes: the common normal through the previous origin (d = 0).\n", kinds[PARALLEL]);
+    if (kinds[CROSSING]) r = r || dh_out_printf(o, "note   %d pair(s) of intersecting axes: x = +-(z_prev x z_next) at the intersection, the sign nearer the previous x.\n", kinds[CROSSING]);
+    if (kinds[COINCIDENT]) r = r || dh_out_printf(o, "note   %d pair(s) of coincident axes: x as the previous frame's (a = 0, d = 0).\n", kinds[COINCIDENT]);
     r = r || dh_out_text(o, "note   The last frame: on the last axis at the foot of the tip origin, x as the frame before.\n");
     if (u->nlink > np + 1)
         r = r || dh_out_printf(o, "note   %d links off the chain (and their joints) are left out.\n", u->nlink - np - 1);

@@ -76,6 +76,21 @@ def mimic_map(urdf, nq):
     return g
 
 
+def mimic_map_tree(urdf, nq):
+    """mimic_map of the joints named qK or with a <mimic> (a --tree export also has jI)"""
+    root = ET.fromstring(urdf)
+    keep = [j for j in root.findall("joint") if j.get("type") != "fixed" and
+            (j.find("mimic") is not None or re.fullmatch(r"q\d+", j.get("name")))]
+    for j in root.findall("joint"):
+        if j not in keep:
+            root.remove(j)
+    return mimic_map(ET.tostring(root, encoding="unicode"), nq)
+
+
+def recs(Q):
+    return "".join(" ".join(repr(float(x)) for x in q) + "\n" for q in Q)
+
+
 def pin_q(model, g, q):
     """pin's configuration vector (continuous joints as cos, sin) and G (nv x nq)"""
     qp = np.zeros(model.nq)
@@ -106,6 +121,31 @@ def export_robot(path):
         rc2, tree, err2 = run(["urdf", path, "--tree"])
         tap.check(rc2 == 0 and tree.startswith("<?xml") and "independent joint" in err2,
                   f"urdf --tree {name}: the open tree, and stderr says what it dropped", err2)
+        if pin is None:
+            tap.skip(f"urdf --tree {name}: pin's tool frame with the dropped couplings put back", "pinocchio is not installed")
+            return
+        # the open tree with each independent joint jI set to its link's coupling: dhsolve's tool
+        inf = info(path)
+        n = inf["n"]
+        g = {}
+        for i, l in enumerate(inf["links"]):
+            row = np.zeros(n)
+            for qn, c in l["coupling"].items():
+                row[int(qn[1:]) - 1] = c
+            g[f"j{i + 1}"] = row
+        g.update({k: v for k, v in mimic_map_tree(tree, n).items()})
+        model = pin.buildModelFromXML(tree)
+        data = model.createData()
+        fid = model.getFrameId(inf["tool"])
+        Q = rng.uniform(-np.pi, np.pi, (6, n))
+        T = rows(run(["fk", path], recs(Q))[1])
+        bad = []
+        for s_, q in enumerate(Q):
+            qp, _ = pin_q(model, g, q)
+            pin.framesForwardKinematics(model, data, qp)
+            if not close(data.oMf[fid].homogeneous.reshape(16), T[s_], TOL):
+                bad.append(f"state {s_}: off by {worst(data.oMf[fid].homogeneous.reshape(16), T[s_])}")
+        tap.check(not bad, f"urdf --tree {name}: pin's tool frame, the dropped couplings put back, equals dhsolve's fk", "\n".join(bad))
         return
     tap.check(rc == 0 and urdf.startswith("<?xml"), f"urdf {name}: exit 0", err)
     if pin is None:
@@ -122,12 +162,11 @@ def export_robot(path):
     for k in range(n):
         if not any(l["type"] == "revolute" and f"q{k+1}" in l["coupling"] for l in inf["links"]):
             Q[:, k] = rng.uniform(-0.5, 0.5, 6)     # metres
-    recs = "".join(" ".join(repr(float(x)) for x in q) + "\n" for q in Q)
-    T = rows(run(["fk", path], recs)[1])
-    J = rows(run(["jac", path], recs)[1])
+    T = rows(run(["fk", path], recs(Q))[1])
+    J = rows(run(["jac", path], recs(Q))[1])
     dyn = inf.get("dynamics")
     if dyn:
-        Dd = rows(run(["dyn", path, "--rigid"], "".join(" ".join(repr(float(x)) for x in np.concatenate([q, np.zeros(n)])) + "\n" for q in Q))[1])
+        Dd = rows(run(["dyn", path, "--rigid"], recs(np.hstack([Q, np.zeros_like(Q)])))[1])
     bad = []
     for s, q in enumerate(Q):
         qp, G = pin_q(model, g, q)
@@ -212,10 +251,6 @@ def states(chain, count):
     for _ in range(count):
         Q.append([rng.uniform(-0.4, 0.4) if c[0] == "prismatic" else rng.uniform(-np.pi, np.pi) for c in moving(chain)])
     return np.array(Q)
-
-
-def recs(Q):
-    return "".join(" ".join(repr(float(x)) for x in q) + "\n" for q in Q)
 
 
 def fk_rows(robot, Q):
