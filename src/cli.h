@@ -65,6 +65,10 @@ typedef struct {
     int derive;             /* ident: records t q tau, rates by a zero-phase filter */
     double cutoff;          /* ident --derive: the filter's cut-off, Hz (0: a tenth of the rate) */
     const char *gain;       /* observe: "K" or "K1,...,Kn" (NULL: default) */
+    /* urdf, import (verbs_urdf.c) */
+    int tree;               /* urdf: couplings as independent joints instead of a refusal */
+    const char *tip;        /* import: the URDF link that ends the chain (NULL: the one leaf) */
+    int import_convention;  /* import: enum dh_convention */
     char **values;
     int nvalues;
 } options;
@@ -110,6 +114,8 @@ enum {
     OPT_NAMES = 1 << 19,        /* --names */
     OPT_IDENT = 1 << 20,        /* --holdout --write --derive --cutoff */
     OPT_GAIN = 1 << 21,         /* --gain */
+    OPT_URDF = 1 << 22,         /* --tree */
+    OPT_IMPORT = 1 << 23,       /* --tip --convention */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -132,6 +138,9 @@ typedef struct {
     const char *deg_out[3]; /* keys of the output items that are joint values (--deg) */
     int lcm_type;           /* enum dhl_type of its records on LCM */
     int warnings;           /* print the robot file's warnings (info) */
+    /* a verb whose ROBOT argument is another kind of file (import): main loads no robot,
+     * ctx.m is NULL; returns an exit status with ctx.err the whole message */
+    verb_run_fn file;
 } verb;
 
 struct dh_ws_dyn;           /* verbs_dyn.c */
@@ -208,5 +217,6 @@ extern const verb verb_regress, verb_ident, verb_observe;
  * eval_ik_all when ctx.ika is set */
 int setup_ik_all(ctx *c);
 int eval_ik_all(ctx *c, const dh_frame *target, const double *seed, dh_item *items);
+extern const verb verb_urdf, verb_import;
 
 #endif

@@ -65,6 +65,7 @@ static const verb *const verbs[] = {
     &verb_serve,
     &verb_draw,
     &verb_traj, &verb_regress, &verb_ident, &verb_observe,
+    &verb_urdf, &verb_import,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -138,6 +139,9 @@ static int help(void)
          "      --derive       ident: records t q tau; qd, qdd from a zero-phase low-pass\n"
          "                     (--cutoff HZ, default a tenth of the sampling rate)\n"
          "      --gain K       observe: observer gain, 1/s, one or one a joint (default 10)\n"
+         "      --tree         urdf: couplings of several coordinates as independent joints\n"
+         "      --tip LINK     import: the URDF link that ends the chain\n"
+         "      --convention C import: standard (default) or modified DH\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -237,6 +241,10 @@ static const opt_spec opt_table[] = {
     { "--wrap", NULL, K_FLAG, F(wrap), OPT_IK, NULL, NULL, 0, 0, NULL },
     { "--jump", NULL, K_POSITIVE, F(jump), OPT_IK, NULL, NULL, 0, 0, NULL },
     { "--from", NULL, K_STRING, F(from), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--tree", NULL, K_FLAG, F(tree), OPT_URDF, NULL, NULL, 0, 0, NULL },
+    { "--tip", NULL, K_STRING, F(tip), OPT_IMPORT, NULL, NULL, 0, 0, NULL },
+    { "--convention", NULL, K_CHOICE, F(import_convention), OPT_IMPORT, "standard|modified",
+      "--convention must be 'standard' or 'modified', not '%s'", 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -868,6 +876,19 @@ int main(int argc, char **argv)
     check_options(&o, v, target);
     if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
 
+    /* import reads its own kind of file: no robot */
+    if (v->file) {
+        ctx fc = { .o = &o };
+        dh_out fout;
+        dh_out_init(&fout, STDOUT_FILENO, o.format);
+        fc.out = &fout;
+        int st = v->file(&fc);
+        flush_out(&fout);
+        dh_out_free(&fout);
+        if (st) fprintf(stderr, "%s\n", fc.err);
+        free(o.values); free(o.ranges);
+        return st;
+    }
     dh_model *m = load_robot(o.robot, v->warnings);
     ctx c = { .m = m, .o = &o };
     dh_out out;
@@ -885,6 +906,7 @@ int main(int argc, char **argv)
         if (status == RUN_STREAM) { status = 0; streams = 1; }
         /* a failed record says where it was (<stdin>:LINE, t = ...), as in the stream */
         else if (status == EXIT_RECORD) record_msg(&c, "%s\n", c.err);
+        else if (status == EXIT_ROBOT) fprintf(stderr, "%s\n", c.err);    /* file:line: message */
         else if (status && status < EXIT_SIGNAL) { flush_out(&out); fprintf(stderr, "%s: %s\n", prog, c.err); }
     }
     if (streams && o.nvalues) {
