@@ -61,6 +61,24 @@ void dhu_dh(int convention, double a, double alpha, double d, double theta, dh_f
     }
 }
 
+void dhu_hayati(int convention, double a, double alpha, double beta, double theta, dh_frame *f)
+{
+    double ct = cos(theta), st = sin(theta), ca = cos(alpha), sa = sin(alpha), cb = cos(beta), sb = sin(beta);
+    if (convention == DH_STANDARD) {
+        double R[9] = { ct * cb - st * sa * sb, -st * ca, ct * sb + st * sa * cb,
+                        st * cb + ct * sa * sb, ct * ca, st * sb - ct * sa * cb,
+                        -ca * sb, sa, ca * cb };
+        memcpy(f->R, R, sizeof R);
+        f->p[0] = a * ct; f->p[1] = a * st; f->p[2] = 0;
+    } else {
+        double R[9] = { cb * ct, -cb * st, sb,
+                        sa * sb * ct + ca * st, ca * ct - sa * sb * st, -sa * cb,
+                        sa * st - ca * sb * ct, ca * sb * st + sa * ct, ca * cb };
+        memcpy(f->R, R, sizeof R);
+        f->p[0] = a; f->p[1] = 0; f->p[2] = 0;
+    }
+}
+
 dh_kin *dh_kin_alloc(const dh_model *m)
 {
     dh_kin *k = calloc(1, sizeof *k);
@@ -71,11 +89,14 @@ dh_kin *dh_kin_alloc(const dh_model *m)
     k->jl = calloc((size_t)6 * m->nlink, sizeof *k->jl);
     k->csa = calloc((size_t)2 * m->nlink + 1, sizeof *k->csa);
     k->cst = calloc((size_t)2 * m->nlink + 1, sizeof *k->cst);
-    if (!k->v || !k->frame || !k->jl || !k->csa || !k->cst) { dh_kin_free(k); return NULL; }
+    k->csb = calloc((size_t)2 * m->nlink + 1, sizeof *k->csb);
+    if (!k->v || !k->frame || !k->jl || !k->csa || !k->cst || !k->csb) { dh_kin_free(k); return NULL; }
     /* alpha is constant: its cosine and sine once, not once per call */
     for (int i = 0; i < m->nlink; i++) {
         k->csa[2 * i] = cos(m->link_alpha[i]);
         k->csa[2 * i + 1] = sin(m->link_alpha[i]);
+        k->csb[2 * i] = cos(m->link_beta[i]);
+        k->csb[2 * i + 1] = sin(m->link_beta[i]);
     }
     return k;
 }
@@ -83,7 +104,7 @@ dh_kin *dh_kin_alloc(const dh_model *m)
 void dh_kin_free(dh_kin *k)
 {
     if (!k) return;
-    free(k->v); free(k->frame); free(k->jl); free(k->csa); free(k->cst); free(k);
+    free(k->v); free(k->frame); free(k->jl); free(k->csa); free(k->cst); free(k->csb); free(k);
 }
 
 void dh_link_vars(const dh_model *m, const double *q, double *v)
@@ -120,7 +141,21 @@ static void chain_frames(const dh_model *m, const dh_kin *k, int first, int end,
         double ct = cst[2 * i], st = cst[2 * i + 1], ca = csa[2 * i], sa = csa[2 * i + 1];
         /* A = [A0 A1 A2 | A9; A3 A4 A5 | A10; A6 A7 A8 | A11] */
         double A0, A1, A2, A3, A4, A5, A6, A7, A8, A9, A10, A11;
-        if (!modified) {    /* Rz(theta) Tz(d) Tx(a) Rx(alpha) */
+        if (m->link_hayati[i]) {
+            /* as dhu_hayati */
+            const double cb = k->csb[2 * i], sb = k->csb[2 * i + 1];
+            if (!modified) {    /* Rz(theta) Tx(a) Rx(alpha) Ry(beta) */
+                A0 = ct * cb - st * sa * sb; A1 = -st * ca; A2 = ct * sb + st * sa * cb;
+                A3 = st * cb + ct * sa * sb; A4 = ct * ca;  A5 = st * sb - ct * sa * cb;
+                A6 = -ca * sb;               A7 = sa;       A8 = ca * cb;
+                A9 = a * ct; A10 = a * st; A11 = 0;
+            } else {            /* Rx(alpha) Tx(a) Ry(beta) Rz(theta) */
+                A0 = cb * ct;                A1 = -cb * st;               A2 = sb;
+                A3 = sa * sb * ct + ca * st; A4 = ca * ct - sa * sb * st; A5 = -sa * cb;
+                A6 = sa * st - ca * sb * ct; A7 = ca * sb * st + sa * ct; A8 = ca * cb;
+                A9 = a; A10 = 0; A11 = 0;
+            }
+        } else if (!modified) {    /* Rz(theta) Tz(d) Tx(a) Rx(alpha) */
             A0 = ct; A1 = -st * ca; A2 = st * sa;
             A3 = st; A4 = ct * ca;  A5 = -ct * sa;
             A6 = 0;  A7 = sa;       A8 = ca;

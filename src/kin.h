@@ -16,6 +16,7 @@ typedef struct {
     double *csa;            /* (nlink x 2) cos, sin of alpha of each link of the model the
                              * workspace was allocated for (a workspace serves that model only) */
     double *cst;            /* (nlink x 2) scratch: cos, sin of theta at the last dh_fk */
+    double *csb;            /* (nlink x 2) cos, sin of beta of each link (1, 0 for a DH link) */
 } dh_kin;
 
 /* allocates */
@@ -42,5 +43,8 @@ void dhu_frame_mul(const dh_frame *a, const dh_frame *b, dh_frame *out);
 void dhu_frame_to44(const dh_frame *f, double T[16]);
 /* one DH link transform */
 void dhu_dh(int convention, double a, double alpha, double d, double theta, dh_frame *out);
+/* one Hayati link transform: Rz(theta) Tx(a) Rx(alpha) Ry(beta) (standard) or
+ * Rx(alpha) Tx(a) Ry(beta) Rz(theta) (modified); beta = 0 is the DH link with d = 0 */
+void dhu_hayati(int convention, double a, double alpha, double beta, double theta, dh_frame *out);
 
 #endif

@@ -62,7 +62,7 @@ static int nonconst(spec *s, const field *f, const char *what)
 /* the field that holds link l's joint variable, and the joint type it makes */
 static const field *joint_field(const dhs_link *l, int *type)
 {
-    *type = l->f[3].v.nt ? DH_REVOLUTE : l->f[0].v.nt ? DH_PRISMATIC : DH_FIXED;
+    *type = l->f[3].v.nt ? DH_REVOLUTE : l->f[0].v.nt && !l->hayati ? DH_PRISMATIC : DH_FIXED;
     return l->f[3].v.nt ? &l->f[3] : &l->f[0];
 }
 
@@ -74,6 +74,7 @@ static int check_joints(spec *s, plan *p)
     for (int i = 0; i < s->nlink; i++) {
         dhs_link *l = &s->link[i];
         if (nonconst(s, &l->f[1], "a") || nonconst(s, &l->f[2], "alpha")) return -1;
+        if (l->hayati && nonconst(s, &l->f[0], "beta")) return -1;
         if (l->f[0].v.nt && l->f[3].v.nt) return fail(s, l->line, l->f[0].col, "joint variable in both theta and d");
         int type;
         const field *jf = joint_field(l, &type);
@@ -191,6 +192,7 @@ static void check_units(spec *s, const plan *p)
         int type;
         joint_field(l, &type);
         const char *th = type == DH_REVOLUTE ? "theta offset" : "theta";
+        if (l->hayati) { if (deg) warn_deg_pi(s, &l->f[0], "beta"); else warn_rad_quarter(s, &l->f[0], "beta"); }
         if (deg) { warn_deg_pi(s, &l->f[2], "alpha"); warn_deg_pi(s, &l->f[3], th); }
         else { warn_rad_quarter(s, &l->f[2], "alpha"); warn_rad_quarter(s, &l->f[3], th); }
     }
@@ -242,6 +244,7 @@ static void check_config_limits(spec *s, const plan *p)
 #define MODEL_ARRAYS(X)                                                                    \
     X(link_type, L) X(link_chain, L) X(term_first, L + 1) X(term_q, nterm + 1)             \
     X(link_a, L) X(link_alpha, L) X(link_d0, L) X(link_theta0, L) X(term_coef, nterm + 1)  \
+    X(link_hayati, L) X(link_beta, L)                                                      \
     X(q_revolute, nq) X(has_limit, nq) X(has_drive, nq) X(q_lo, nq) X(q_hi, nq)            \
     X(has_body, L) X(mass, L) X(com, 3 * L) X(inertia, 9 * L)                              \
     X(drive_jm, nq) X(drive_g, nq) X(drive_b, nq) X(drive_tcp, nq) X(drive_tcn, nq)        \
@@ -328,7 +331,9 @@ static void fill(spec *s, const plan *p, dh_model *m)
     for (int j = 0; j < L; j++) {
         dhs_link *l = &s->link[j];
         m->link_chain[j] = l->chain;
-        m->link_d0[j] = l->f[0].v.c;
+        m->link_d0[j] = l->hayati ? 0 : l->f[0].v.c;
+        m->link_hayati[j] = l->hayati;
+        m->link_beta[j] = l->hayati ? l->f[0].v.c * u : 0;
         m->link_a[j] = l->f[1].v.c;
         m->link_alpha[j] = l->f[2].v.c * u;
         m->link_theta0[j] = l->f[3].v.c * u;

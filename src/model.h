@@ -64,6 +64,10 @@ typedef struct dh_model {
     double *link_alpha;          /* (nlink) rad */
     double *link_d0;             /* (nlink) m */
     double *link_theta0;         /* (nlink) rad */
+    /* Hayati (Hayati-Mirmirani) links: d is 0 and a rotation beta about y closes the link,
+     * A = Rz(theta) Tx(a) Rx(alpha) Ry(beta) (standard), Rx(alpha) Tx(a) Ry(beta) Rz(theta) (modified) */
+    int *link_hayati;            /* (nlink) 1 for a 'hayati' line */
+    double *link_beta;           /* (nlink) rad, 0 for a DH link */
     /* joint variable of link i: v_i = sum_t coef[t] * q[term_q[t]], t in [term_first[i], term_first[i+1]) */
     int *term_first;             /* (nlink+1) */
     int *term_q;                 /* (nterm) 0-based coordinate */

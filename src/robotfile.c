@@ -647,6 +647,14 @@ static int d_link(spec *s, const dline *d)
     return 0;
 }
 
+/* hayati BETA A ALPHA THETA: the columns of 'link' with beta (an angle) in place of d */
+static int d_hayati(spec *s, const dline *d)
+{
+    if (d_link(s, d)) return -1;
+    s->link[s->nlink - 1].hayati = 1;
+    return 0;
+}
+
 static int d_base(spec *s, const dline *d) { return parse_xform(s, d->line, d->f, d->n, &s->base); }
 
 static int d_tool(spec *s, const dline *d)
@@ -798,6 +806,7 @@ static const directive directives[] = {
     { "param",      0,      2, 2,          -1,          "param NAME VALUE",         d_param },
     { "chain",      0,      1, 1,          -1,          "chain NAME",               d_chain },
     { "link",       0,      4, 4,          -1,          "link D A ALPHA THETA",     d_link },
+    { "hayati",     0,      4, 4,          -1,          "hayati BETA A ALPHA THETA", d_hayati },
     { "base",       0,      0, MAX_FIELDS, DHS_BASE,    "base",                     d_base },
     { "tool",       0,      1, MAX_FIELDS, DHS_TOOL,    "tool NAME [TRANSFORM]",    d_tool },
     { "task",       0,      1, 6,          DHS_TASK,    "task",                     d_task },

@@ -23,7 +23,8 @@ typedef struct { dhs_lin v; int line, col; } dhs_field;
 typedef struct { int op; dhs_field x; } dhs_xop;   /* op: 0..2 translate x y z, 3..5 rotate x y z */
 typedef struct { int n; dhs_xop op[DHS_MAX_OPS]; int line, col; } dhs_xform;
 
-typedef struct { dhs_field f[4]; int chain; int line; } dhs_link;   /* d a alpha theta */
+/* f: d a alpha theta; a Hayati link (hayati 1) holds beta in f[0], its d is 0 */
+typedef struct { dhs_field f[4]; int chain; int line; int hayati; } dhs_link;
 /* v: mass, com x y z, then Ixx Iyy Izz Ixy Ixz Iyz (nv 10) or nothing (nv 4) */
 typedef struct { dhs_field link; int nv, planar; dhs_field v[10]; int line, col; } dhs_body;
 typedef struct { int q; dhs_field lo, hi; int line, col; } dhs_limit;

@@ -81,7 +81,13 @@ static int info_text(dh_out *o, const dh_model *m)
         dhio_format(m->link_a[i], a);
         dhio_format(m->link_alpha[i] / u, al);
         r |= dh_out_printf(o, "%-5d %-6s %-9s ", i + 1, m->chain_name[m->link_chain[i]], type_name[m->link_type[i]]);
-        r |= link_field(o, m, i, m->link_type[i] == DH_PRISMATIC, m->link_d0[i], 1, 16);
+        if (m->link_hayati[i]) {    /* a Hayati link: beta in d's column */
+            char bb[80];
+            dhio_format(m->link_beta[i] / u, b);
+            snprintf(bb, sizeof bb, "beta %s", b);
+            r |= dh_out_printf(o, "%-16s", bb);
+        } else
+            r |= link_field(o, m, i, m->link_type[i] == DH_PRISMATIC, m->link_d0[i], 1, 16);
         r |= dh_out_printf(o, " %-12s %-10s ", a, al);
         r |= link_field(o, m, i, m->link_type[i] == DH_REVOLUTE, m->link_theta0[i], u, 16);
         r |= dh_out_text(o, "\n");
@@ -146,6 +152,7 @@ static int info_json(dh_out *o, const dh_model *m)
         r |= dh_out_printf(o, ",\"type\":\"%s\"", type_name[m->link_type[i]]);
         r |= jnum(o, ",\"d\":", m->link_d0[i]) || jnum(o, ",\"a\":", m->link_a[i]);
         r |= jnum(o, ",\"alpha\":", m->link_alpha[i]) || jnum(o, ",\"theta\":", m->link_theta0[i]);
+        if (m->link_hayati[i]) r |= jnum(o, ",\"beta\":", m->link_beta[i]);
         r |= dh_out_text(o, ",\"coupling\":{");
         for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
             r |= dh_out_printf(o, "%s\"q%d\":", t > m->term_first[i] ? "," : "", m->term_q[t] + 1);
