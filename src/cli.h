@@ -47,6 +47,10 @@ typedef struct {
     const char *listen;     /* serve: joint states (NULL: DHSOLVE_STATE) */
     double rate;            /* messages/s, 0 unpaced */
     long count;             /* serve: stop after this many requests (0: never) */
+    /* calib (calib.c) */
+    int measure;            /* 0: q T16, 1: q x y z (--measure position) */
+    int no_hayati;          /* keep DH links where the z axes are parallel */
+    const char *holdout, *write, *free_list, *fix_list;
     char **values;
     int nvalues;
 } options;
@@ -82,6 +86,7 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
+    OPT_CALIB = 1 << 15,        /* --measure --holdout --write --free --fix --no-hayati */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -155,5 +160,6 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+extern const verb verb_calib;
 
 #endif

@@ -80,7 +80,7 @@ void dhu_pose_error(const dh_frame *t, const dh_frame *f, double e[6])
 
 /* A (n x n, symmetric positive definite) x = b by Cholesky, in place: A is overwritten by
  * its factor, b by x. returns 1 when A is not positive definite. */
-static int chol_solve(int n, double *A, double *b)
+int dhu_chol_solve(int n, double *A, double *b)
 {
     for (int j = 0; j < n; j++) {
         double d = A[j * n + j];
@@ -202,7 +202,7 @@ static int lm_step(int m, int n, const double *Jt, const double *e, double lam, 
             A[i * m + i] += lam;
             y[i] = e[i];
         }
-        if (chol_solve(m, A, y)) return 1;
+        if (dhu_chol_solve(m, A, y)) return 1;
         for (int k = 0; k < n; k++) {
             double s = 0;
             for (int i = 0; i < m; i++) s += Jt[i * n + k] * y[i];
@@ -221,7 +221,7 @@ static int lm_step(int m, int n, const double *Jt, const double *e, double lam, 
             for (int r = 0; r < m; r++) s += Jt[r * n + i] * e[r];
             y[i] = s;
         }
-        if (chol_solve(n, A, y)) return 1;
+        if (dhu_chol_solve(n, A, y)) return 1;
         memcpy(w->dq, y, sizeof(double) * (size_t)n);
     }
     return 0;

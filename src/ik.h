@@ -69,6 +69,10 @@ int dh_ik_solve(const dh_model *m, const dh_frame *target, const double *seed,
 /* pose error e (6) of the tool of k (after dh_fk) against target: position, rotation vector */
 void dhu_pose_error(const dh_frame *target, const dh_frame *f, double e[6]);
 
+/* A (n x n, symmetric positive definite) x = b by Cholesky, in place: A is overwritten by
+ * its factor, b by x. returns 1 when A is not positive definite (ik.c; calib.c uses it too) */
+int dhu_chol_solve(int n, double *A, double *b);
+
 /* rotation vector (axis * angle, angle in [0, pi]) of the rotation matrix R (row-major) */
 void dhu_rot_log(const double R[9], double w[3]);
 

@@ -39,6 +39,13 @@ int dhe_spd_solve(int n, const double *A, const double *b, double *x, dhe_ws *ws
  * matrices of task rows); returns 1 for a larger n */
 int dhe_sym_eig(int n, const double *A, double *w);
 
+/* ---- calib (calib.c): tall least-squares matrices; these allocate ---- */
+
+/* rank of A (m x n, any size) by column-pivoted Householder QR with threshold tol
+ * (relative to the largest pivot); perm (n): the columns in pivot order, the first
+ * rank of them independent.  returns the rank, -1 when out of memory.  allocates. */
+int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm);
+
 #ifdef __cplusplus
 }
 #endif

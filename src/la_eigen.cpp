@@ -147,3 +147,20 @@ extern "C" int dhe_sym_eig(int n, const double *A, double *w)
         return 1;
     }
 }
+
+/* ---- calib ---- */
+
+int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm)
+{
+    try {
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(A, m, n);
+        Eigen::MatrixXd X = M;
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+        qr.setThreshold(tol);
+        const auto &p = qr.colsPermutation().indices();
+        for (int i = 0; i < n; i++) perm[i] = p[i];
+        return (int)qr.rank();
+    } catch (...) {
+        return -1;
+    }
+}

@@ -63,6 +63,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
+    &verb_calib,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -117,6 +118,12 @@ static int help(void)
          "      --quiet        with --lcm: nothing on stdout\n"
          "      --listen CH    serve: the joint-state channel (default DHSOLVE_STATE)\n"
          "      --count N      serve: stop after N requests\n"
+         "      --measure M    calib: records are q T16 ('pose', default) or q x y z ('position')\n"
+         "      --holdout F    calib: validation records from file F\n"
+         "      --write F      calib: the corrected robot file to F\n"
+         "      --free LIST    calib: also fit these parameters (base, tool, tool.x, d2, link3, ...)\n"
+         "      --fix LIST     calib: hold these at nominal\n"
+         "      --no-hayati    calib: keep DH links at parallel axes (shows DH's runaway)\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -191,6 +198,12 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--measure", NULL, K_CHOICE, F(measure), OPT_CALIB, "pose|position", "--measure must be 'pose' or 'position', not '%s'", 0, 0, NULL },
+    { "--holdout", NULL, K_STRING, F(holdout), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--write", NULL, K_STRING, F(write), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--free", NULL, K_STRING, F(free_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--fix", NULL, K_STRING, F(fix_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--no-hayati", NULL, K_FLAG, F(no_hayati), OPT_CALIB, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
