@@ -352,6 +352,100 @@ static double lm(const cmodel *cm, double *p, double *pt, const samples *fit, co
     return f;
 }
 
+/* ---- --plan: configurations that condition the identification ---- */
+
+/* N configurations inside the limits (rad or m; +-pi or +-0.5 m without one) that maximise
+ * the smallest eigenvalue of J^T J over the identifiable parameters: the parameters a large
+ * random set identifies, then N of C candidates by exchange (each slot takes the candidate
+ * that raises the smallest eigenvalue most, two passes).  emits q records. */
+static int plan(ctx *cx, const cmodel *c, const int *free_)
+{
+    const dh_model *m = cx->m;
+    int nq = m->nq, N = (int)cx->o->plan, np = c->np, status = 0;
+    int C = N * 20 < 400 ? 400 : N * 20, nr = cx->o->measure ? 3 : 6;
+    if (N > 100000) { snprintf(cx->err, sizeof cx->err, "--plan: at most 100000 configurations"); return EXIT_USAGE; }
+    samples s = { .n = C, .pos = cx->o->measure };
+    int *idx = calloc(np, sizeof *idx), *perm = calloc(np, sizeof *perm), *sel = calloc(N, sizeof *sel);
+    double *p = malloc(sizeof(double) * np);
+    s.q = malloc(sizeof(double) * C * nq);
+    s.y = calloc((size_t)C * 12, sizeof(double));
+    double *J = NULL, *G = NULL, *S = NULL, *T = NULL, *w = NULL;
+    if (!idx || !perm || !sel || !p || !s.q || !s.y) goto nomem;
+    memcpy(p, c->nom, sizeof(double) * np);
+    unsigned long long rng = cx->o->seed >= 0 ? (unsigned long long)cx->o->seed : 1;
+    for (int i = 0; i < C; i++)
+        for (int k = 0; k < nq; k++) {
+            double lo = m->q_revolute[k] ? -M_PI : -0.5, hi = -lo;
+            if (m->has_limit[k]) { lo = m->q_lo[k] > lo || !m->q_revolute[k] ? m->q_lo[k] : lo; hi = m->q_hi[k] < hi || !m->q_revolute[k] ? m->q_hi[k] : hi; }
+            s.q[(size_t)i * nq + k] = lo + (hi - lo) * dhu_rand(&rng);
+        }
+    /* the measurements are the nominal's own poses: J does not depend on them */
+    for (int i = 0; i < C; i++) {
+        dh_frame F;
+        cfk(c, p, s.q + (size_t)i * nq, &F);
+        double *y = s.y + (size_t)i * (s.pos ? 3 : 12);
+        if (s.pos) memcpy(y, F.p, sizeof F.p); else { memcpy(y, F.R, sizeof F.R); memcpy(y + 9, F.p, sizeof F.p); }
+    }
+    int nf = 0;
+    for (int k = 0; k < np; k++) if (free_[k]) idx[nf++] = k;
+    int M = C * nr;
+    J = malloc(sizeof(double) * M * (nf ? nf : 1));
+    if (!J) goto nomem;
+    jacobian(c, p, &s, idx, nf, J);
+    int rank = dhe_colpiv_rank(M, nf, J, RANK_TOL, perm);
+    if (rank < 0) goto nomem;
+    /* keep the identifiable columns, in place */
+    int keep[4 * DH_MAX_LINKS + 12], nk = 0;
+    for (int t = 0; t < rank; t++) keep[nk++] = perm[t];
+    G = malloc(sizeof(double) * C * nk * nk + 1);
+    S = malloc(sizeof(double) * nk * nk + 1);
+    T = malloc(sizeof(double) * nk * nk + 1);
+    w = malloc(sizeof(double) * nk + 1);
+    if (!G || !S || !T || !w) goto nomem;
+    for (int i = 0; i < C; i++) {
+        double *g = G + (size_t)i * nk * nk;
+        for (int a = 0; a < nk; a++)
+            for (int b = 0; b < nk; b++) {
+                double v = 0;
+                for (int t = 0; t < nr; t++) v += J[((size_t)i * nr + t) * nf + keep[a]] * J[((size_t)i * nr + t) * nf + keep[b]];
+                g[a * nk + b] = v;
+            }
+    }
+    memset(S, 0, sizeof(double) * nk * nk);
+    for (int j = 0; j < N; j++) {
+        sel[j] = j % C;
+        for (int e = 0; e < nk * nk; e++) S[e] += G[(size_t)sel[j] * nk * nk + e];
+    }
+    double best = 0;
+    if (nk && dhe_sym_eig_any(nk, S, w) == 0) best = w[0];
+    for (int pass = 0; pass < 2; pass++)
+        for (int j = 0; j < N; j++) {
+            int bi = -1;
+            for (int i = 0; i < C; i++) {
+                if (i == sel[j]) continue;
+                for (int e = 0; e < nk * nk; e++) T[e] = S[e] - G[(size_t)sel[j] * nk * nk + e] + G[(size_t)i * nk * nk + e];
+                if (dhe_sym_eig_any(nk, T, w)) goto nomem;
+                if (w[0] > best * (1 + 1e-12)) { best = w[0]; bi = i; }
+            }
+            if (bi < 0) continue;
+            for (int e = 0; e < nk * nk; e++) S[e] += G[(size_t)bi * nk * nk + e] - G[(size_t)sel[j] * nk * nk + e];
+            sel[j] = bi;
+        }
+    for (int j = 0; j < N && !status; j++) {
+        char where[32];
+        snprintf(where, sizeof where, "configuration %d", j + 1);
+        dh_item it = { .key = "q", .kind = DH_ITEM_VECTOR, .cols = nq, .v = s.q + (size_t)sel[j] * nq };
+        status = cx->emit(cx, &it, 1, where);
+    }
+    goto done;
+nomem:
+    snprintf(cx->err, sizeof cx->err, "out of memory");
+    status = EXIT_SYSTEM;
+done:
+    free(idx); free(perm); free(sel); free(p); free(s.q); free(s.y); free(J); free(G); free(S); free(T); free(w);
+    return status;
+}
+
 /* ---- the verb ---- */
 
 static int jerrs(dh_out *o, const char *key, errs e)
@@ -406,11 +500,20 @@ static int run_calib(ctx *cx)
         c.hayati[j] = switched[j] = 1;
     }
     memcpy(p, c.nom, sizeof(double) * np);
+    for (int i = 0; i < L; i++)
+        if (switched[i]) {
+            char msg[160];
+            int ax = m->convention == DH_STANDARD ? i + 1 : i;    /* joint axes ax and ax + 1 */
+            snprintf(msg, sizeof msg, "link %d calibrated as a hayati link: |sin alpha| = %.3g < %g (joint axes %d and %d nearly parallel)",
+                     i + 1, fabs(sin(m->link_alpha[i])), HAYATI_SIN, ax, ax + 1);
+            if (cx->warn) cx->warn(cx, msg); else fprintf(stderr, "%s\n", msg);
+        }
 
     /* masks: every link parameter of the tool chain by default, base and tool fixed */
     for (int k = 0; k < 4 * L; k++) free_[k] = k / 4 >= c.first && k / 4 <= c.last && !(k % 4 == 3 && m->link_type[k / 4] == DH_FIXED && 0);
     if ((status = apply_mask(cx, &c, o->free_list, 1, free_, "--free")) || (status = apply_mask(cx, &c, o->fix_list, 0, free_, "--fix"))) goto done;
     for (int k = 0; k < 4 * L; k++) if (k / 4 < c.first || k / 4 > c.last) free_[k] = 0;
+    if (o->plan) { status = plan(cx, &c, free_); goto done; }
 
     if ((status = read_samples(cx, STDIN_FILENO, "<stdin>", &fit))) goto done;
     if (o->holdout) {
@@ -496,14 +599,6 @@ static int run_calib(ctx *cx)
     dh_out *out = cx->out;
     char nm[64], nm2[64];
     int w = 0;
-    for (int i = 0; i < L; i++)
-        if (switched[i]) {
-            char msg[160];
-            int ax = m->convention == DH_STANDARD ? i + 1 : i;    /* joint axes ax and ax + 1 */
-            snprintf(msg, sizeof msg, "link %d calibrated as a hayati link: |sin alpha| = %.3g < %g (joint axes %d and %d nearly parallel)",
-                     i + 1, fabs(sin(m->link_alpha[i])), HAYATI_SIN, ax, ax + 1);
-            if (cx->warn) cx->warn(cx, msg); else fprintf(stderr, "%s\n", msg);
-        }
     if (out->format == DH_JSON) {
         w |= dh_out_printf(out, "{\"samples\":%d,", fit.n) || jerrs(out, "rms_before", eb) || dh_out_text(out, ",") || jerrs(out, "rms_after", ea);
         w |= dh_out_text(out, ",\"holdout_rms\":");
@@ -564,4 +659,4 @@ done:
 
 const verb verb_calib = { .name = "calib", .run = run_calib,
     .summary = "kinematic calibration from measured poses (q T16, or q x y z with --measure position)",
-    .opts = OPT_CALIB };
+    .opts = OPT_CALIB | OPT_SEED, .deg_out = { "q" } };

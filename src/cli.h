@@ -51,6 +51,7 @@ typedef struct {
     int measure;            /* 0: q T16, 1: q x y z (--measure position) */
     int no_hayati;          /* keep DH links where the z axes are parallel */
     const char *holdout, *write, *free_list, *fix_list;
+    long plan;              /* --plan N: propose N configurations instead */
     char **values;
     int nvalues;
 } options;
@@ -86,7 +87,7 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
-    OPT_CALIB = 1 << 15,        /* --measure --holdout --write --free --fix --no-hayati */
+    OPT_CALIB = 1 << 15,        /* --measure --holdout --write --free --fix --no-hayati --plan */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the

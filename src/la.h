@@ -46,6 +46,9 @@ int dhe_sym_eig(int n, const double *A, double *w);
  * rank of them independent.  returns the rank, -1 when out of memory.  allocates. */
 int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm);
 
+/* symmetric eigenvalues, ascending, of A (n x n, any n); 1 on failure.  allocates. */
+int dhe_sym_eig_any(int n, const double *A, double *w);
+
 #ifdef __cplusplus
 }
 #endif

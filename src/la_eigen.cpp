@@ -164,3 +164,17 @@ int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm)
         return -1;
     }
 }
+
+int dhe_sym_eig_any(int n, const double *A, double *w)
+{
+    try {
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(A, n, n);
+        Eigen::MatrixXd X = M;
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X, Eigen::EigenvaluesOnly);
+        if (es.info() != Eigen::Success) return 1;
+        for (int i = 0; i < n; i++) w[i] = es.eigenvalues()(i);
+        return 0;
+    } catch (...) {
+        return 1;
+    }
+}

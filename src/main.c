@@ -124,6 +124,7 @@ static int help(void)
          "      --free LIST    calib: also fit these parameters (base, tool, tool.x, d2, link3, ...)\n"
          "      --fix LIST     calib: hold these at nominal\n"
          "      --no-hayati    calib: keep DH links at parallel axes (shows DH's runaway)\n"
+         "      --plan N       calib: N configurations (q records) that condition the identification\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -204,6 +205,7 @@ static const opt_spec opt_table[] = {
     { "--free", NULL, K_STRING, F(free_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
     { "--fix", NULL, K_STRING, F(fix_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
     { "--no-hayati", NULL, K_FLAG, F(no_hayati), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--plan", NULL, K_COUNT, F(plan), OPT_CALIB, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

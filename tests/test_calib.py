@@ -182,6 +182,34 @@ hold = write("ur5p_hold.txt", records(qh, Ph))
 rc, j, err = calib(ur5, records(qf, Pf), "--measure", "position", "--free", "tool.x,tool.y,tool.z", "--holdout", hold)
 tap.check(rc == 0 and j["holdout_rms"]["after"]["max_position"] < 1e-9, "calib --measure position: a measured point with an unknown tool offset", (err, j and j["holdout_rms"]))
 
+# --plan N: N configurations inside the limits whose identification is better conditioned
+# than N random ones: the largest sigma under the same noise is smaller
+def plan(robot, n, *opts):
+    p = subprocess.run([DH, "calib", robot, "--plan", str(n), "-f", "plain", *opts], capture_output=True, text=True)
+    return p.returncode, np.array([[float(x) for x in l.split()] for l in p.stdout.splitlines()])
+
+
+def worst_sigma(robot, truef, q):
+    T = fk(truef, q)
+    for i in range(len(T)):
+        T[i] = rot_noise(T[i], 1e-4)
+        T[i][[3, 7, 11]] += rng.normal(0, 1e-4, 3)
+    rc, j, err = calib(robot, records(q, T))
+    return max(x["sigma"] for x in j["params"] if x["sigma"] is not None)
+
+
+rc, qp = plan(ur5, 12)
+tap.check(rc == 0 and qp.shape == (12, 6), "calib --plan 12: twelve q records", qp.shape)
+ws_plan = np.median([worst_sigma(ur5, true, qp) for _ in range(3)])
+ws_rand = np.median([worst_sigma(ur5, true, rng.uniform(-math.pi, math.pi, (12, 6))) for _ in range(3)])
+tap.check(ws_plan < ws_rand, f"calib --plan: largest sigma {ws_plan:.3g} below random poses' {ws_rand:.3g}", (ws_plan, ws_rand))
+rc, qp = plan("robots/panda.dh", 8, "--seed", "7")
+info = json.loads(subprocess.run([DH, "info", "robots/panda.dh", "-f", "json"], capture_output=True, text=True).stdout)
+lim = np.array(info["limits"])
+tap.check(rc == 0 and np.all(qp >= lim[:, 0]) and np.all(qp <= lim[:, 1]), "calib --plan: inside the limits (panda)", qp)
+rc2, qp2 = plan("robots/panda.dh", 8, "--seed", "7")
+tap.check(np.array_equal(qp, qp2), "calib --plan: the same seed gives the same plan", "")
+
 # 1000 poses of a six-joint arm: under 1 s of cpu
 qf = rng.uniform(-2.5, 2.5, (1000, 6))
 rec = records(qf, fk(true, qf))
