@@ -22,7 +22,7 @@ _dhsolve_help()
         help=$("$bin" --help 2>/dev/null)
         _dhsolve_cache_verbs=$(printf '%s\n' "$help" | awk '/^verbs:/ { v = 1; next } /^$/ { v = 0 } v && /^  [a-z]/ { print $1 }')
         _dhsolve_cache_opts=$(printf '%s\n' "$help" | grep -o -- '--[a-z][a-z-]*' | sort -u)
-        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve"
+        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve calib"
         _dhsolve_cache_bin=$bin
     fi
 }
@@ -63,6 +63,10 @@ _dhsolve()
         --limits) choices="warn error ignore" ;;
         --task) choices="x,y x,y,z x,y,z,rx,ry,rz" ;;
         --torque) choices="-" ;;
+        --measure) choices="pose position" ;;
+        --holdout | --write) COMPREPLY=($(compgen -f -- "$val")); return 0 ;;
+        --free | --fix) choices="base tool all" ;;
+        --plan) return 0 ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
             --steps | --every | --rate | --count | --channel | --listen | --lcm)
             return 0 ;;

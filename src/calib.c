@@ -303,8 +303,7 @@ static int write_file(ctx *cx, const cmodel *c, const double *p, const int *swit
         int ang = (k < 4 * c->L && (k % 4 >= 2 || (k % 4 == 0 && c->hayati[k / 4]))) || (k >= 4 * c->L && (k - 4 * c->L) % 6 >= 3);
         fmt_num((p[k] - c->nom[k]) / (ang ? u : 1), b[0]);
         fprintf(out, "%s%s %s", any ? ", " : "note calib: changed ", nm, b[0]);
-        any = 1;
-        if (any && k % 6 == 5) { fputc('\n', out); any = 0; }
+        if (++any == 6) { fputc('\n', out); any = 0; }
     }
     if (any) fputc('\n', out);
     int bad = ferror(out) | fclose(out);
@@ -457,6 +456,20 @@ static int jerrs(dh_out *o, const char *key, errs e)
     return r;
 }
 
+/* one line on stderr for each link calib switched to hayati */
+static void say_hayati(ctx *cx, const int *switched)
+{
+    const dh_model *m = cx->m;
+    for (int i = 0; i < m->nlink; i++)
+        if (switched[i]) {
+            char msg[160];
+            int ax = m->convention == DH_STANDARD ? i + 1 : i;    /* joint axes ax and ax + 1 */
+            snprintf(msg, sizeof msg, "link %d calibrated as a hayati link: |sin alpha| = %.3g < %g (joint axes %d and %d nearly parallel)",
+                     i + 1, fabs(sin(m->link_alpha[i])), HAYATI_SIN, ax, ax + 1);
+            if (cx->warn) cx->warn(cx, msg); else fprintf(stderr, "%s\n", msg);
+        }
+}
+
 static int run_calib(ctx *cx)
 {
     const dh_model *m = cx->m;
@@ -500,20 +513,11 @@ static int run_calib(ctx *cx)
         c.hayati[j] = switched[j] = 1;
     }
     memcpy(p, c.nom, sizeof(double) * np);
-    for (int i = 0; i < L; i++)
-        if (switched[i]) {
-            char msg[160];
-            int ax = m->convention == DH_STANDARD ? i + 1 : i;    /* joint axes ax and ax + 1 */
-            snprintf(msg, sizeof msg, "link %d calibrated as a hayati link: |sin alpha| = %.3g < %g (joint axes %d and %d nearly parallel)",
-                     i + 1, fabs(sin(m->link_alpha[i])), HAYATI_SIN, ax, ax + 1);
-            if (cx->warn) cx->warn(cx, msg); else fprintf(stderr, "%s\n", msg);
-        }
-
     /* masks: every link parameter of the tool chain by default, base and tool fixed */
     for (int k = 0; k < 4 * L; k++) free_[k] = k / 4 >= c.first && k / 4 <= c.last && !(k % 4 == 3 && m->link_type[k / 4] == DH_FIXED && 0);
     if ((status = apply_mask(cx, &c, o->free_list, 1, free_, "--free")) || (status = apply_mask(cx, &c, o->fix_list, 0, free_, "--fix"))) goto done;
     for (int k = 0; k < 4 * L; k++) if (k / 4 < c.first || k / 4 > c.last) free_[k] = 0;
-    if (o->plan) { status = plan(cx, &c, free_); goto done; }
+    if (o->plan) { say_hayati(cx, switched); status = plan(cx, &c, free_); goto done; }
 
     if ((status = read_samples(cx, STDIN_FILENO, "<stdin>", &fit))) goto done;
     if (o->holdout) {
@@ -528,6 +532,7 @@ static int run_calib(ctx *cx)
     int nf = 0;
     for (int k = 0; k < np; k++) if (free_[k]) idx[nf++] = k;
     if (M < nf || fit.n == 0) { snprintf(cx->err, sizeof cx->err, "<stdin>: %d samples give %d equations for %d free parameters", fit.n, M, nf); status = EXIT_RECORD; goto done; }
+    say_hayati(cx, switched);
     J = malloc(sizeof(double) * M * (nf ? nf : 1));
     r = malloc(sizeof(double) * M);
     N = malloc(sizeof(double) * (nf * nf + 1));
@@ -592,7 +597,10 @@ static int run_calib(ctx *cx)
         }
     }
     free(cov);
-    for (int a = 0; a < nf; a++) moved[idx[a]] = p[idx[a]] != c.nom[idx[a]];
+    /* a change below 1e-12 (m or rad) is rounding: the file keeps the nominal there */
+    for (int a = 0; a < nf; a++) moved[idx[a]] = fabs(p[idx[a]] - c.nom[idx[a]]) > 1e-12;
+    for (int a = 0; a < nf; a++) pt[idx[a]] = moved[idx[a]] ? p[idx[a]] : c.nom[idx[a]];
+    for (int k = 0; k < np; k++) if (!free_[k] || unid[k]) pt[k] = p[k];
     errs ea = errors(&c, p, &fit), ha = errors(&c, p, &hold);
 
     /* the report */
@@ -645,7 +653,7 @@ static int run_calib(ctx *cx)
         }
     }
     if (w || dh_out_end_record(out) == DH_OUT_NOMEM) { snprintf(cx->err, sizeof cx->err, "out of memory"); status = EXIT_SYSTEM; goto done; }
-    if (o->write) status = write_file(cx, &c, p, switched, moved, eb, ea, fit.n);
+    if (o->write) status = write_file(cx, &c, pt, switched, moved, eb, ea, fit.n);
     goto done;
 nomem:
     snprintf(cx->err, sizeof cx->err, "out of memory");

@@ -130,7 +130,9 @@ static int help(void)
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
          "128+N stopped by signal N (130 SIGINT, 143 SIGTERM).\n"
          "See dhsolve(1) and dhsolve(5).");
-    return fflush(stdout);
+    /* the text is longer than stdio's buffer: a write that failed on the way sets only the
+     * stream's error flag */
+    return fflush(stdout) || ferror(stdout);
 }
 
 /* how an option's value is read into its field */

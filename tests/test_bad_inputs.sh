@@ -231,12 +231,22 @@ cmd | - | solve tests/good/limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'd
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
 # the verb table: which options apply where (issue 10 item 2), run-verb errors by value (issue 17 F6)
 cmd | - | ik tests/good/limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
-cmd | - | info tests/good/limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
+cmd | - | info tests/good/limits.dh --lcm | 2 | dhsolve: --lcm applies to fk, jac, rank, ik, scan, dyn, id, fd and sim only\nTry 'dhsolve --help' for more information.
 cmd | - | ik tests/good/limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
 cmd | - | dyn tests/good/limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
 cmd | - | sim tests/good/limits.dh 0 0 0 0 --time inf | 2 | dhsolve: --time needs a positive number, not 'inf'\nTry 'dhsolve --help' for more information.
+# calib: records q T16 or q x y z, and its options
+cmd | %T/crlf_ok.txt | calib robots/planar2.dh | 1 | <stdin>:1: expected 18 values (q and the 16 of T), got 2
+cmd | %T/crlf_ok.txt | calib robots/planar2.dh --measure position | 1 | <stdin>:1: expected 5 values (q x y z), got 2
+cmd | %T/nonutf8_bad.txt | calib robots/planar2.dh --measure position | 1 | <stdin>:1: expected 5 values (q x y z), got 2
+cmd | - | calib robots/planar2.dh | 1 | <stdin>: 0 samples give 0 equations for 8 free parameters
+cmd | - | calib robots/planar2.dh --free nosuch | 2 | dhsolve: --free: no parameter 'nosuch' (names: d2, a2, alpha2, theta2, beta2, link2, base, tool, base.x ... tool.rz, all)
+cmd | - | calib robots/planar2.dh --holdout /nonexistent/h.txt | 2 | dhsolve: --holdout: cannot open '/nonexistent/h.txt'
+cmd | - | calib robots/planar2.dh --measure xyz | 2 | dhsolve: --measure must be 'pose' or 'position', not 'xyz'\nTry 'dhsolve --help' for more information.
+cmd | - | calib robots/planar2.dh 0 0 | 2 | dhsolve: calib takes no values\nTry 'dhsolve --help' for more information.
+cmd | - | fk robots/planar2.dh 0 0 --plan 3 | 2 | dhsolve: --plan applies to calib only\nTry 'dhsolve --help' for more information.
 EOF
 }
 
