@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#define DHS_TERMS_MAX 8      /* joint variables in one expression (spec.h) */
 #define HAYATI_SIN 0.05     /* |sin alpha| below this: consecutive z axes count as parallel */
 #define UNIT_POS 1e-3       /* residual weights: 1 mm of position ... */
 #define UNIT_ROT 1e-3       /* ... counts as 1 mrad of orientation */
@@ -254,7 +255,7 @@ static int write_file(ctx *cx, const cmodel *c, const double *p, const int *swit
     while (fgets(line, sizeof line, in)) {
         char w[5][256] = { { 0 } };
         int nw = sscanf(line, "%255s %255s %255s %255s %255s", w[0], w[1], w[2], w[3], w[4]);
-        int is_link = nw == 5 && w[0][0] != '#' && (strcmp(w[0], "link") == 0 || strcmp(w[0], "hayati") == 0);
+        int is_link = nw >= 1 && (strcmp(w[0], "link") == 0 || strcmp(w[0], "hayati") == 0);
         if (is_link && li < c->L) {
             const double *l = p + 4 * li;
             int hay = c->hayati[li];
@@ -262,13 +263,18 @@ static int write_file(ctx *cx, const cmodel *c, const double *p, const int *swit
             fmt_num(hay ? l[0] / u : l[0], b[0]);
             fmt_num(l[1], b[1]);
             fmt_num(l[2] / u, b[2]);
-            /* the joint field keeps its expression, with the constant's change in front */
-            char jf[400];
-            const char *orig = t == DH_PRISMATIC ? w[1] : w[4];
-            double dc = t == DH_PRISMATIC ? l[0] - m->link_d0[li] : (l[3] - m->link_theta0[li]) / u;
-            if (t == DH_FIXED) fmt_num(l[3] / u, b[3]), snprintf(jf, sizeof jf, "%s", b[3]);
-            else if (fabs(dc) < 1e-300) snprintf(jf, sizeof jf, "%s", orig);
-            else { fmt_num(dc, b[3]); snprintf(jf, sizeof jf, "%s%s%s", b[3], orig[0] == '-' || orig[0] == '+' ? "" : "+", orig); }
+            /* the joint field: the new constant, then the coupling's terms, one token */
+            char jf[64 + 48 * DHS_TERMS_MAX];
+            double c0 = t == DH_PRISMATIC ? l[0] : l[3] / u;
+            fmt_num(c0, b[3]);
+            size_t jn = (size_t)snprintf(jf, sizeof jf, "%s", t == DH_FIXED || c0 != 0 ? b[3] : "");
+            for (int x = m->term_first[li]; x < m->term_first[li + 1] && jn < sizeof jf - 48; x++) {
+                double w = m->term_coef[x];
+                char cb[40];
+                fmt_num(fabs(w), cb);
+                jn += (size_t)snprintf(jf + jn, sizeof jf - jn, "%s%s%sq%d", w < 0 ? "-" : jn ? "+" : "",
+                                       fabs(w) == 1 ? "" : cb, fabs(w) == 1 ? "" : "*", m->term_q[x] + 1);
+            }
             if (hay) fprintf(out, "hayati %s %s %s %s\n", b[0], b[1], b[2], jf);
             else if (t == DH_PRISMATIC) { fmt_num(l[3] / u, b[3]); fprintf(out, "link %s %s %s %s\n", jf, b[1], b[2], b[3]); }
             else fprintf(out, "link %s %s %s %s\n", b[0], b[1], b[2], jf);
