@@ -19,6 +19,7 @@
 #define UNIT_POS 1e-3       /* residual weights: 1 mm of position ... */
 #define UNIT_ROT 1e-3       /* ... counts as 1 mrad of orientation */
 #define RANK_TOL 1e-9       /* relative pivot threshold of the identifiability QR */
+#define NCOR 5              /* correlations reported */
 
 /* parameters: link i has 4 (d or beta, a, alpha, theta offset), then base and tool have 6
  * each (tx ty tz rx ry rz, applied after the nominal transform) */
@@ -584,7 +585,8 @@ static int run_calib(ctx *cx)
     jacobian(&c, p, &fit, idx, nf, J);
     normal(M, nf, J, r, N, g);
     double s2 = M > nf ? f / (M - nf) : 0;
-    double cor[3] = { 0, -1, -1 };   /* strongest correlation |r|, its two parameters */
+    double cor[NCOR][3];             /* the strongest correlations: r, its two parameters */
+    int ncor = 0;
     double *cov = malloc(sizeof(double) * (nf * nf + 1));
     if (!cov) goto nomem;
     int covok = 1;
@@ -599,7 +601,10 @@ static int run_calib(ctx *cx)
         sig[idx[a]] = sqrt(s2 * cov[a * nf + a]);
         for (int b = a + 1; b < nf; b++) {
             double rr = cov[a * nf + b] / sqrt(cov[a * nf + a] * cov[b * nf + b]);
-            if (fabs(rr) > fabs(cor[0])) { cor[0] = rr; cor[1] = idx[a]; cor[2] = idx[b]; }
+            /* insert into the list sorted by |r|, dropping the weakest */
+            int at = ncor < NCOR ? ncor++ : NCOR;
+            while (at > 0 && fabs(rr) > fabs(cor[at - 1][0])) { if (at < NCOR) memcpy(cor[at], cor[at - 1], sizeof cor[0]); at--; }
+            if (at < NCOR) { cor[at][0] = rr; cor[at][1] = idx[a]; cor[at][2] = idx[b]; }
         }
     }
     free(cov);
@@ -635,12 +640,12 @@ static int run_calib(ctx *cx)
         w |= dh_out_text(out, "],\"hayati\":[");
         first = 1;
         for (int i = 0; i < L; i++) if (c.hayati[i]) { w |= dh_out_printf(out, "%s%d", first ? "" : ",", i + 1); first = 0; }
-        w |= dh_out_text(out, "],\"correlation\":");
-        if (cor[1] >= 0) {
-            param_name(&c, (int)cor[1], nm, sizeof nm); param_name(&c, (int)cor[2], nm2, sizeof nm2);
-            w |= dh_out_printf(out, "{\"a\":\"%s\",\"b\":\"%s\",\"r\":", nm, nm2) || dh_out_number(out, cor[0]) || dh_out_text(out, "}");
-        } else w |= dh_out_text(out, "null");
-        w |= dh_out_text(out, "}\n");
+        w |= dh_out_text(out, "],\"correlations\":[");
+        for (int t = 0; t < ncor; t++) {
+            param_name(&c, (int)cor[t][1], nm, sizeof nm); param_name(&c, (int)cor[t][2], nm2, sizeof nm2);
+            w |= dh_out_printf(out, "%s{\"a\":\"%s\",\"b\":\"%s\",\"r\":", t ? "," : "", nm, nm2) || dh_out_number(out, cor[t][0]) || dh_out_text(out, "}");
+        }
+        w |= dh_out_text(out, "]}\n");
     } else {
         char b1[40], b2[40], b3[40], b4[40];
         w |= dh_out_printf(out, "samples %d\n", fit.n);
@@ -656,6 +661,11 @@ static int run_calib(ctx *cx)
             dhio_format(c.nom[k], b1); dhio_format(p[k], b2);
             if (unid[k] || !covok) snprintf(b3, sizeof b3, "unidentifiable"); else dhio_format(sig[k], b3);
             w |= dh_out_printf(out, "%-8s %s %s %s\n", nm, b1, b2, b3);
+        }
+        for (int t = 0; t < ncor; t++) {
+            param_name(&c, (int)cor[t][1], nm, sizeof nm); param_name(&c, (int)cor[t][2], nm2, sizeof nm2);
+            dhio_format(cor[t][0], b1);
+            w |= dh_out_printf(out, "correlation %s %s %s\n", nm, nm2, b1);
         }
     }
     if (w || dh_out_end_record(out) == DH_OUT_NOMEM) { snprintf(cx->err, sizeof cx->err, "out of memory"); status = EXIT_SYSTEM; goto done; }

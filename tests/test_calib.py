@@ -116,6 +116,10 @@ for robot, nq, hay in ARMS:
         st = " ".join(["0.3"] * (3 * nq))
         p = subprocess.run([DH, "id", out, *st.split(), "-f", "plain"], capture_output=True, text=True)
         tap.check(p.returncode == 0 and len(p.stdout.split()) == nq, f"calib {name}: dyn loads the written file", p.stderr)
+        T0 = fk(true, [[0.3, -1.2, 1.1, -0.6, 0.8, 0.4]])[0]
+        p = subprocess.run([DH, "ik", out, *(repr(float(x)) for x in T0), "-f", "json"], capture_output=True, text=True)
+        qs = json.loads(p.stdout)["q"] if p.returncode == 0 else None
+        tap.check(qs is not None and np.max(np.abs(fk(true, [qs])[0] - T0)) < 1e-9, f"calib {name}: ik with the written file reaches the perturbed arm's pose", p.stderr)
 
 # ur5 data shared by the tests below
 ur5 = "robots/ur5.dh"
@@ -149,6 +153,9 @@ tap.check(abs(h["position"] / (sp * want) - 1) < 0.2, f"calib: noisy holdout pos
 tap.check(abs(h["orientation"] / (so * want) - 1) < 0.2, f"calib: noisy holdout orientation rms within 20% of sigma*{want:.4f}", h)
 sig = {x["name"]: x["sigma"] for x in j["params"]}
 tap.check(all(s is not None and 0 < s < 1e-3 for s in sig.values()), "calib: every sigma is stated and small under noise", sig)
+cr = j["correlations"]
+tap.check(len(cr) == 5 and all(abs(cr[i]["r"]) >= abs(cr[i + 1]["r"]) for i in range(4)) and all(abs(x["r"]) <= 1 for x in cr),
+          "calib: the 5 strongest correlations, strongest first", cr)
 
 # a poor data set: q3 never moves.  between the rotations q2 and q4 the arm is then one
 # constant transform (6 degrees of freedom) made of the 8 parameters of hayati links 2, 3
