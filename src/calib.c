@@ -509,11 +509,11 @@ static int run_calib(ctx *cx)
         if (fabs(sin(m->link_alpha[i])) >= HAYATI_SIN) continue;
         if (m->convention == DH_STANDARD && i == c.last) continue;
         if (m->convention == DH_MODIFIED && i == c.first) continue;
-        int j = m->convention == DH_STANDARD ? i : i;
+        int j = i;
         double d = c.nom[4 * j];
         if (d != 0) {
             int nx = j + 1;
-            if (m->convention != DH_STANDARD || nx > c.last || m->link_hayati[nx] || m->link_type[nx] == DH_PRISMATIC || sin(m->link_alpha[j]) != 0) continue;
+            if (m->convention != DH_STANDARD || nx > c.last || m->link_hayati[nx] || m->link_type[nx] == DH_PRISMATIC || fabs(sin(m->link_alpha[j])) > 1e-15) continue;
             c.nom[4 * nx] += cos(m->link_alpha[j]) * d;   /* Tz(d) Tx(a) Rx(0 or pi) Rz(q) = Tx(a) Rx(..) Rz(q) Tz(+-d) */
         }
         c.nom[4 * j] = 0;
@@ -521,7 +521,7 @@ static int run_calib(ctx *cx)
     }
     memcpy(p, c.nom, sizeof(double) * np);
     /* masks: every link parameter of the tool chain by default, base and tool fixed */
-    for (int k = 0; k < 4 * L; k++) free_[k] = k / 4 >= c.first && k / 4 <= c.last && !(k % 4 == 3 && m->link_type[k / 4] == DH_FIXED && 0);
+    for (int k = 0; k < 4 * L; k++) free_[k] = k / 4 >= c.first && k / 4 <= c.last;
     if ((status = apply_mask(cx, &c, o->free_list, 1, free_, "--free")) || (status = apply_mask(cx, &c, o->fix_list, 0, free_, "--fix"))) goto done;
     for (int k = 0; k < 4 * L; k++) if (k / 4 < c.first || k / 4 > c.last) free_[k] = 0;
     if (o->plan) { say_hayati(cx, switched); status = plan(cx, &c, free_); goto done; }

@@ -217,6 +217,17 @@ tap.check(rc == 0 and np.all(qp >= lim[:, 0]) and np.all(qp <= lim[:, 1]), "cali
 rc2, qp2 = plan("robots/panda.dh", 8, "--seed", "7")
 tap.check(np.array_equal(qp, qp2), "calib --plan: the same seed gives the same plan", "")
 
+# a d at parallel axes moves to the next link (alpha 180 flips its sign): the hayati form
+# of the same arm, fk unchanged
+u2 = write("ur5_d2.dh", open(ur5).read().replace("link  0         -0.425       0    q2", "link  0.05      -0.425     180    q2"))
+qf = rng.uniform(-2.5, 2.5, (40, 6))
+out = os.path.join(TMP, "ur5_d2_cal.dh")
+rc, j, err = calib(u2, records(qf, fk(u2, qf)), "--write", out)
+links = [l for l in open(out).read().splitlines() if l.startswith(("link", "hayati"))]
+e = np.max(np.abs(fk(out, qf) - fk(u2, qf)))
+tap.check(rc == 0 and links[1].startswith("hayati 0 ") and links[3].split()[1] == "0.059149999999999994" and e < 1e-14,
+          "calib: d2 = 0.05 at alpha2 = 180 moves into d4 (0.10915 - 0.05), same fk", (links, e))
+
 # 1000 poses of a six-joint arm: under 1 s of cpu
 qf = rng.uniform(-2.5, 2.5, (1000, 6))
 rec = records(qf, fk(true, qf))
