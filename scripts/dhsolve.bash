@@ -22,7 +22,7 @@ _dhsolve_help()
         help=$("$bin" --help 2>/dev/null)
         _dhsolve_cache_verbs=$(printf '%s\n' "$help" | awk '/^verbs:/ { v = 1; next } /^$/ { v = 0 } v && /^  [a-z]/ { print $1 }')
         _dhsolve_cache_opts=$(printf '%s\n' "$help" | grep -o -- '--[a-z][a-z-]*' | sort -u)
-        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve draw traj regress ident observe"
+        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve draw traj regress ident observe calib"
         _dhsolve_cache_bin=$bin
     fi
 }
@@ -70,6 +70,9 @@ _dhsolve()
         --profile) choices="quintic cubic trapezoid" ;;
         --harmonics | --period | --holdout | --cutoff | --gain) return 0 ;;
         --write) COMPREPLY=($(compgen -f -- "$val")); return 0 ;;
+        --measure) choices="pose position" ;;
+        --free | --fix) choices="base tool all" ;;
+        --plan) return 0 ;;
         --tol | --residual | --iterations | --restarts | --seed | --grid | --samples | --dt | --time | \
             --steps | --every | --rate | --count | --channel | --listen | --lcm | --jump | --from)
             return 0 ;;

@@ -60,8 +60,8 @@ typedef struct {
     int fourier, harmonics; /* traj --fourier: harmonics (0: default 5) */
     double period;          /* traj --fourier: s (0: default 10) */
     int names;              /* regress --names */
-    double holdout;         /* ident: fraction of the records kept for validation (0: none) */
-    const char *write;      /* ident: robot file to write */
+    const char *holdout;    /* ident: the fraction of the records kept for validation; calib: a file of them */
+    const char *write;      /* ident, calib: the robot file to write */
     int derive;             /* ident: records t q tau, rates by a zero-phase filter */
     double cutoff;          /* ident --derive: the filter's cut-off, Hz (0: a tenth of the rate) */
     const char *gain;       /* observe: "K" or "K1,...,Kn" (NULL: default) */
@@ -69,6 +69,11 @@ typedef struct {
     int tree;               /* urdf: couplings as independent joints instead of a refusal */
     const char *tip;        /* import: the URDF link that ends the chain (NULL: the one leaf) */
     int import_convention;  /* import: enum dh_convention */
+    /* calib (calib.c) */
+    int measure;            /* 0: q T16, 1: q x y z (--measure position) */
+    int no_hayati;          /* keep DH links where the z axes are parallel */
+    const char *free_list, *fix_list;
+    long plan;              /* --plan N: propose N configurations instead */
     char **values;
     int nvalues;
 } options;
@@ -116,6 +121,7 @@ enum {
     OPT_GAIN = 1 << 21,         /* --gain */
     OPT_URDF = 1 << 22,         /* --tree */
     OPT_IMPORT = 1 << 23,       /* --tip --convention */
+    OPT_CALIB = 1 << 24,        /* --measure --holdout --write --free --fix --no-hayati --plan */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -218,5 +224,6 @@ extern const verb verb_regress, verb_ident, verb_observe;
 int setup_ik_all(ctx *c);
 int eval_ik_all(ctx *c, const dh_frame *target, const double *seed, dh_item *items);
 extern const verb verb_urdf, verb_import;
+extern const verb verb_calib;
 
 #endif

@@ -51,6 +51,15 @@ int dhe_sym_eigv(int n, const double *A, double *w, double *V);
 
 /* A (n x n, full) += X^T X for X (rows x n): the normal matrix of a block of rows */
 int dhe_syrk(int rows, int n, const double *X, double *A);
+/* ---- calib (calib.c): tall least-squares matrices; these allocate ---- */
+
+/* rank of A (m x n, any size) by column-pivoted Householder QR with threshold tol
+ * (relative to the largest pivot); perm (n): the columns in pivot order, the first
+ * rank of them independent.  returns the rank, -1 when out of memory.  allocates. */
+int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm);
+
+/* symmetric eigenvalues, ascending, of A (n x n, any n); 1 on failure.  allocates. */
+int dhe_sym_eig_any(int n, const double *A, double *w);
 
 #ifdef __cplusplus
 }

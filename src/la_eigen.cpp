@@ -198,3 +198,34 @@ extern "C" int dhe_syrk(int rows, int n, const double *X, double *A)
         return 1;
     }
 }
+
+/* ---- calib ---- */
+
+int dhe_colpiv_rank(int m, int n, const double *A, double tol, int *perm)
+{
+    try {
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(A, m, n);
+        Eigen::MatrixXd X = M;
+        Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+        qr.setThreshold(tol);
+        const auto &p = qr.colsPermutation().indices();
+        for (int i = 0; i < n; i++) perm[i] = p[i];
+        return (int)qr.rank();
+    } catch (...) {
+        return -1;
+    }
+}
+
+int dhe_sym_eig_any(int n, const double *A, double *w)
+{
+    try {
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> M(A, n, n);
+        Eigen::MatrixXd X = M;
+        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X, Eigen::EigenvaluesOnly);
+        if (es.info() != Eigen::Success) return 1;
+        for (int i = 0; i < n; i++) w[i] = es.eigenvalues()(i);
+        return 0;
+    } catch (...) {
+        return 1;
+    }
+}

@@ -66,6 +66,7 @@ static const verb *const verbs[] = {
     &verb_draw,
     &verb_traj, &verb_regress, &verb_ident, &verb_observe,
     &verb_urdf, &verb_import,
+    &verb_calib,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -142,12 +143,21 @@ static int help(void)
          "      --tree         urdf: couplings of several coordinates as independent joints\n"
          "      --tip LINK     import: the URDF link that ends the chain\n"
          "      --convention C import: standard (default) or modified DH\n"
+         "      --measure M    calib: records are q T16 ('pose', default) or q x y z ('position')\n"
+         "      --holdout F    calib: validation records from file F\n"
+         "      --write F      calib: the corrected robot file to F\n"
+         "      --free LIST    calib: also fit these parameters (base, tool, tool.x, d2, link3, ...)\n"
+         "      --fix LIST     calib: hold these at nominal\n"
+         "      --no-hayati    calib: keep DH links at parallel axes (shows DH's runaway)\n"
+         "      --plan N       calib: N configurations (q records) that condition the identification\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
          "128+N stopped by signal N (130 SIGINT, 143 SIGTERM).\n"
          "See dhsolve(1) and dhsolve(5).");
     /* a help longer than stdio's buffer met a failed write before the flush */
+    /* the text is longer than stdio's buffer: a write that failed on the way sets only the
+     * stream's error flag */
     return fflush(stdout) || ferror(stdout);
 }
 
@@ -232,8 +242,8 @@ static const opt_spec opt_table[] = {
     { "--harmonics", NULL, K_WHOLE, F(harmonics), OPT_TRAJ, NULL, NULL, 1, 1000, NULL },
     { "--period", NULL, K_POSITIVE, F(period), OPT_TRAJ, NULL, NULL, 0, 0, NULL },
     { "--names", NULL, K_FLAG, F(names), OPT_NAMES, NULL, NULL, 0, 0, NULL },
-    { "--holdout", NULL, K_POSITIVE, F(holdout), OPT_IDENT, NULL, NULL, 0, 0, NULL },
-    { "--write", NULL, K_STRING, F(write), OPT_IDENT, NULL, NULL, 0, 0, NULL },
+    { "--holdout", NULL, K_STRING, F(holdout), OPT_IDENT | OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--write", NULL, K_STRING, F(write), OPT_IDENT | OPT_CALIB, NULL, NULL, 0, 0, NULL },
     { "--derive", NULL, K_FLAG, F(derive), OPT_IDENT, NULL, NULL, 0, 0, NULL },
     { "--cutoff", NULL, K_POSITIVE, F(cutoff), OPT_IDENT, NULL, NULL, 0, 0, NULL },
     { "--gain", NULL, K_STRING, F(gain), OPT_GAIN, NULL, NULL, 0, 0, NULL },
@@ -245,6 +255,11 @@ static const opt_spec opt_table[] = {
     { "--tip", NULL, K_STRING, F(tip), OPT_IMPORT, NULL, NULL, 0, 0, NULL },
     { "--convention", NULL, K_CHOICE, F(import_convention), OPT_IMPORT, "standard|modified",
       "--convention must be 'standard' or 'modified', not '%s'", 0, 0, NULL },
+    { "--measure", NULL, K_CHOICE, F(measure), OPT_CALIB, "pose|position", "--measure must be 'pose' or 'position', not '%s'", 0, 0, NULL },
+    { "--free", NULL, K_STRING, F(free_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--fix", NULL, K_STRING, F(fix_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--no-hayati", NULL, K_FLAG, F(no_hayati), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--plan", NULL, K_COUNT, F(plan), OPT_CALIB, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])

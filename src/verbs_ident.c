@@ -609,7 +609,16 @@ static int run_ident(ctx *c)
     const dh_model *m = c->m;
     const options *o = c->o;
     int n = m->nq, w4 = 4 * n;
-    if (o->holdout >= 1) { snprintf(c->err, sizeof c->err, "--holdout needs a fraction in (0, 1)"); return EXIT_USAGE; }
+    /* ident's --holdout is a fraction of the records (calib's is a file of them) */
+    double hold = 0;
+    if (o->holdout) {
+        char *end;
+        hold = strtod(o->holdout, &end);
+        if (end == o->holdout || *end || !(hold > 0 && hold < 1)) {
+            snprintf(c->err, sizeof c->err, "--holdout needs a fraction in (0, 1), not '%.64s'", o->holdout);
+            return EXIT_USAGE;
+        }
+    }
     if (o->write && !o->write[0]) { snprintf(c->err, sizeof c->err, "--write needs a file name"); return EXIT_USAGE; }
     double *rec = NULL, *beta = NULL;
     long N = 0;
@@ -619,7 +628,7 @@ static int run_ident(ctx *c)
     dh_base b = { 0 };
     dh_ident *id = NULL;
     if (st) goto done;
-    long held = (long)floor(o->holdout * N), Nt = N - held;
+    long held = (long)floor(hold * N), Nt = N - held;
     int p = dh_reg_count(r);
     if (dh_base_find(m, r, 3 * p / n + 10, &b)) { snprintf(c->err, sizeof c->err, "out of memory"); st = EXIT_SYSTEM; goto done; }
     if (Nt * n < 2 * b.r) {

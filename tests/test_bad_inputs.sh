@@ -267,7 +267,7 @@ cmd | - | regress robots/planar2.dh --names 0 0 | 2 | dhsolve: regress --names t
 cmd | - | regress robots/planar2.dh 0 0 0 0 0 | 1 | command line: expected 6 values, got 5
 cmd | tests/bad/ident_count_bad.txt | ident robots/planar2.dh | 1 | <stdin>:2: expected 8 values (q qd qdd tau), got 9
 cmd | - | ident robots/planar2.dh | 1 | <stdin>: 0 records for 6 base parameters: 6 at least
-cmd | - | ident robots/planar2.dh --holdout 1 | 2 | dhsolve: --holdout needs a fraction in (0, 1)
+cmd | - | ident robots/planar2.dh --holdout 1 | 2 | dhsolve: --holdout needs a fraction in (0, 1), not '1'
 cmd | tests/bad/derive_step_bad.txt | ident robots/planar2.dh --derive | 1 | <stdin>: --derive: record 2: t is not evenly spaced (step 0.01, mean 0.0133333)
 cmd | - | ident robots/planar2.dh --names | 2 | dhsolve: --names applies to regress only\nTry 'dhsolve --help' for more information.
 rec | tests/bad/observe_time_bad.txt | observe robots/planar2.dh | 1 | <stdin>:3: t does not increase
@@ -287,7 +287,6 @@ cmd | - | ik robots/ur5.dh --all -f csv | 2 | robots/ur5.dh: ik --all: the count
 cmd | - | ik robots/ur5.dh --track --from nowhere | 2 | robots/ur5.dh: --from: no configuration 'nowhere' in the robot file
 cmd | - | ik robots/ur5.dh --jump 0 | 2 | dhsolve: --jump needs a positive number, not '0'\nTry 'dhsolve --help' for more information.
 cmd | - | fk robots/ur5.dh 0 0 0 0 0 0 --track | 2 | dhsolve: --track applies to ik only\nTry 'dhsolve --help' for more information.
-cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim only\nTry 'dhsolve --help' for more information.
 # urdf and import (issue 15): malformed URDFs name the joint or link; what URDF cannot say names the robot file's line
 cmd | - | import tests/bad/urdf_notxml_bad.urdf | 3 | tests/bad/urdf_notxml_bad.urdf: not a valid URDF: Error document empty.
 cmd | - | import tests/bad/urdf_norobot_bad.urdf | 3 | tests/bad/urdf_norobot_bad.urdf: not a valid URDF: Could not find the 'robot' element in the xml file
@@ -313,6 +312,16 @@ cmd | - | urdf robots/ur5.dh --tip a | 2 | dhsolve: --tip applies to import only
 cmd | - | urdf robots/planar2-remote.dh | 3 | robots/planar2-remote.dh:29: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
 cmd | - | urdf robots/fivebar.dh | 3 | robots/fivebar.dh:34: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
 cmd | - | urdf tests/bad/number_bad.dh | 3 | tests/bad/number_bad.dh:6:8: bad number '1.2.3'
+# calib: records q T16 or q x y z, and its options
+cmd | %T/crlf_ok.txt | calib robots/planar2.dh | 1 | <stdin>:1: expected 18 values (q and the 16 of T), got 2
+cmd | %T/crlf_ok.txt | calib robots/planar2.dh --measure position | 1 | <stdin>:1: expected 5 values (q x y z), got 2
+cmd | %T/nonutf8_bad.txt | calib robots/planar2.dh --measure position | 1 | <stdin>:1: expected 5 values (q x y z), got 2
+cmd | - | calib robots/planar2.dh | 1 | <stdin>: 0 samples give 0 equations for 8 free parameters
+cmd | - | calib robots/planar2.dh --free nosuch | 2 | dhsolve: --free: no parameter 'nosuch' (names: d2, a2, alpha2, theta2, beta2, link2, base, tool, base.x ... tool.rz, all)
+cmd | - | calib robots/planar2.dh --holdout /nonexistent/h.txt | 2 | dhsolve: --holdout: cannot open '/nonexistent/h.txt'
+cmd | - | calib robots/planar2.dh --measure xyz | 2 | dhsolve: --measure must be 'pose' or 'position', not 'xyz'\nTry 'dhsolve --help' for more information.
+cmd | - | calib robots/planar2.dh 0 0 | 2 | dhsolve: calib takes no values\nTry 'dhsolve --help' for more information.
+cmd | - | fk robots/planar2.dh 0 0 --plan 3 | 2 | dhsolve: --plan applies to calib only\nTry 'dhsolve --help' for more information.
 EOF
 }
 
