@@ -236,6 +236,7 @@ cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--
 # the verb table: which options apply where (issue 10 item 2), run-verb errors by value (issue 17 F6)
 cmd | - | ik tests/good/limits.dh 1 0 0 --echo | 2 | dhsolve: --echo applies to fk, jac, rank, dyn, id and fd only\nTry 'dhsolve --help' for more information.
 cmd | - | info tests/good/limits.dh --lcm | 2 | dhsolve: --lcm does not apply to info\nTry 'dhsolve --help' for more information.
+cmd | - | fk tests/good/limits.dh 0 0 --steps 3 | 2 | dhsolve: --steps applies to sim and traj only\nTry 'dhsolve --help' for more information.
 cmd | - | ik tests/good/limits.dh 1 0 0 --tol 1e-3 | 2 | dhsolve: --tol applies to rank and scan only; ik's tolerance is --residual\nTry 'dhsolve --help' for more information.
 cmd | - | dyn tests/good/limits.dh 0 0 0 0 --method newton-euler | 2 | dhsolve: --method applies to id only\nTry 'dhsolve --help' for more information.
 cmd | - | sim robots/planar2.dh 0 0 0 0 --torque 1 | 2 | dhsolve: --torque: expected 2 values, got 1
