@@ -58,6 +58,9 @@ DEB_PKGS := build-essential libeigen3-dev liblcm-dev liblcm-bin libcmocka-dev li
 DEB_PKGS += nftables
 # tests/test_draw.py: draw --html in headless Chromium (its checks SKIP without it)
 DEB_PKGS += chromium
+# tests/test_parallel_hosts.sh: sshd in each host namespace, rsync for --basefile (the test
+# starts its own sshd; on a machine with systemd the package also starts the system's)
+DEB_PKGS += openssh-server rsync
 
 .PHONY: all deps pydeps test check demo install uninstall clean
 all: $(BIN)
