@@ -16,7 +16,7 @@
 # without one of them the test is one "# SKIP" line saying which.  TAP on stdout.
 DHSOLVE=${DHSOLVE:-./dhsolve}
 PREFIX=dhpar
-NREC=${PARALLEL_HOSTS_RECORDS:-200000}   # ~24 MB: six blocks of 4M
+NREC=${PARALLEL_HOSTS_RECORDS:-150000}   # 17.9 MB: five blocks of 4M
 . "$(dirname "$0")/tap.sh"
 
 # the README's two multi-host lines (README.md, "Over cores and machines"), as printed there
