@@ -444,6 +444,13 @@ std::string cpu_name()
     return name;
 }
 
+// other work on the cores shows in every figure: say how much there was
+void print_load(const char *when)
+{
+    double la[3];
+    if (getloadavg(la, 3) == 3) printf("load average %s: %.2f %.2f %.2f (1, 5, 15 min)\n", when, la[0], la[1], la[2]);
+}
+
 void print_table()
 {
     printf("%-9s %3s  %-12s %10s %10s %8s  %-9s %s\n", "robot", "n", "operation", "dhsolve", "KDL", "dh/KDL",
@@ -515,6 +522,7 @@ int main(int argc, char **argv)
            KDL_VERSION_STRING, g_repeats, g_run_ms, NSTATE);
     printf("machine: %s, %ld cores, %s %s; compiler: g++ %s\n", cpu_name().c_str(), sysconf(_SC_NPROCESSORS_ONLN),
            u.sysname, u.release, __VERSION__);
+    print_load("at the start");
     printf("agree: max |dhsolve - KDL| / max |KDL| over %d states%s\n\n", NCHECK,
            HAVE_DYN ? "; dynamics rigid-body" : "; src/dyn.h absent: no dynamics rows");
     fflush(stdout);
@@ -535,5 +543,7 @@ int main(int argc, char **argv)
     rmdir(dir);
     print_table();
     print_growth(sizes);
+    printf("\n");
+    print_load("at the end");
     return status;
 }
