@@ -63,7 +63,8 @@ DEB_PKGS += nftables
 # tests/test_draw.py: draw --html in headless Chromium (its checks SKIP without it)
 DEB_PKGS += chromium
 # tests/test_parallel_hosts.sh: sshd in each host namespace, rsync for --basefile (the test
-# starts its own sshd; on a machine with systemd the package also starts the system's)
+# starts its own sshd; deps installs with a policy-rc.d that keeps packages from starting
+# the system's services, so no daemon listens on the machine's interfaces)
 DEB_PKGS += openssh-server rsync
 
 .PHONY: all deps pydeps test check demo install uninstall clean
@@ -152,7 +153,9 @@ deps:
 	@missing=$$(for p in $(DEB_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || echo $$p; done); \
 	if [ -n "$$missing" ]; then \
 	  echo "installing:" $$missing; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; \
+	  rc=/usr/sbin/policy-rc.d; own=; [ -e $$rc ] || { printf '#!/bin/sh\nexit 101\n' > $$rc && chmod 755 $$rc && own=1; }; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing >/dev/null; st=$$?; \
+	  [ -z "$$own" ] || rm -f $$rc; exit $$st; \
 	fi
 
 # the README's first command: set up, build, and show the main job on a shipped robot
