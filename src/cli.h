@@ -49,6 +49,11 @@ typedef struct {
     long count;             /* serve: stop after this many requests (0: never) */
     char **values;
     int nvalues;
+    /* sym (verbs_sym.c) */
+    int sym_numeric, sym_check;     /* --numeric, --check */
+    char **sym_params;              /* the --param arguments, NAME=VALUE */
+    int nsym_params;
+    const char *format_arg;         /* --format's word as given (sym has its own formats) */
 } options;
 
 typedef struct ctx ctx;
@@ -82,6 +87,7 @@ enum {
     OPT_LCM = 1 << 12,          /* --lcm (and with it --channel --rate --quiet) */
     OPT_SERVE = 1 << 13,        /* --listen --count */
     OPT_ECHO = 1 << 14,         /* --echo */
+    OPT_SYM = 1 << 15,          /* --numeric --param --check */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -150,5 +156,6 @@ extern const verb verb_info, verb_fk, verb_jac, verb_rank;
 extern const verb verb_ik, verb_scan;
 extern const verb verb_dyn, verb_id, verb_fd, verb_sim;
 extern const verb verb_serve;
+extern const verb verb_sym;
 
 #endif

@@ -65,6 +65,7 @@ static const verb *const verbs[] = {
     &verb_ik, &verb_scan,
     &verb_dyn, &verb_id, &verb_fd, &verb_sim,
     &verb_serve,
+    &verb_sym,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -139,6 +140,7 @@ enum {
     K_CHANNEL,      /* const char *, not empty */
     K_TASK,         /* int, task rows */
     K_RANGE,        /* appended to ranges */
+    K_PARAM,        /* appended to sym_params */
     K_LCM,          /* --lcm[=URL]: optional value (=URL, or a next argument with ://) */
     K_HELP, K_VERSION
 };
@@ -158,7 +160,7 @@ typedef struct {
 static const opt_spec opt_table[] = {
     { "--help", "-h", K_HELP, 0, 0, 0, NULL, NULL, 0, 0, NULL },
     { "--version", NULL, K_VERSION, 0, 0, 0, NULL, NULL, 0, 0, NULL },
-    { "--format", "-f", K_CHOICE, F(format), 0, "pretty|plain|csv|json", "unknown format '%s' (pretty, plain, csv, json)", 0, 0, NULL },
+    { "--format", "-f", K_CHOICE, F(format), 0, "pretty|plain|csv|json|text|latex|c|python", "unknown format '%s' (pretty, plain, csv, json)", 0, 0, NULL },
     { "--deg", NULL, K_FLAG, F(deg), 0, NULL, NULL, 0, 0, NULL },
     { "--all", NULL, K_FLAG, F(all), OPT_ALL, NULL, NULL, 0, 0, NULL },
     { "--christoffel", NULL, K_FLAG, F(christoffel), OPT_CHRISTOFFEL, NULL, NULL, 0, 0, NULL },
@@ -193,6 +195,9 @@ static const opt_spec opt_table[] = {
     { "--rate", NULL, K_POSITIVE, F(rate), OPT_LCM, NULL, NULL, 0, 0, NULL },
     { "--listen", NULL, K_CHANNEL, F(listen), OPT_SERVE, NULL, NULL, 0, 0, NULL },
     { "--count", NULL, K_COUNT, F(count), OPT_SERVE, NULL, NULL, 0, 0, NULL },
+    { "--numeric", NULL, K_FLAG, F(sym_numeric), OPT_SYM, NULL, NULL, 0, 0, NULL },
+    { "--check", NULL, K_FLAG, F(sym_check), OPT_SYM, NULL, NULL, 0, 0, NULL },
+    { "--param", NULL, K_PARAM, 0, 0, OPT_SYM, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -242,6 +247,7 @@ static void set_option(options *o, const opt_spec *s, const char *v)
     case K_CHOICE: {
         int k = choice(s->words, v);
         if (k < 0) usage_error(s->bad, v);
+        if (s->off == offsetof(options, format)) o->format_arg = v;
         *(int *)field = k;
         return;
     }
@@ -276,6 +282,7 @@ static void set_option(options *o, const opt_spec *s, const char *v)
         if (o->task < 0) usage_error("bad --task '%s' (rows x y z rx ry rz, e.g. 'x,y')", v);
         return;
     case K_RANGE: o->ranges[o->nranges++] = (char *)v; return;
+    case K_PARAM: o->sym_params[o->nsym_params++] = (char *)v; return;
     }
 }
 
@@ -288,7 +295,8 @@ static void parse_options(int argc, char **argv, options *o)
     o->seed = -1;
     o->values = calloc((size_t)argc, sizeof *o->values);
     o->ranges = calloc((size_t)argc, sizeof *o->ranges);
-    if (!o->values || !o->ranges) die(EXIT_SYSTEM, "out of memory");
+    o->sym_params = calloc((size_t)argc, sizeof *o->sym_params);
+    if (!o->values || !o->ranges || !o->sym_params) die(EXIT_SYSTEM, "out of memory");
     int positional = 0, dashdash = 0;
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
@@ -360,6 +368,9 @@ static void check_options(const options *o, const verb *v, const verb *target)
         if (n + 2 >= (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
+    /* sym prints formulas (text latex c python), the other verbs records */
+    if (o->format_arg && (o->format > DH_JSON) != (v == &verb_sym))
+        usage_error(v == &verb_sym ? "sym: unknown format '%s' (text, latex, c, python)" : "unknown format '%s' (pretty, plain, csv, json)", o->format_arg);
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
     if (o->time && o->steps) usage_error("give --time or --steps, not both");
     if (o->nvalues && !(allowed & OPT_VALUES)) usage_error("%s takes no values", name);
@@ -814,7 +825,7 @@ int main(int argc, char **argv)
     if (dh_out_flush(&out)) write_failed();
     dh_out_free(&out);
     teardown(&c);
-    free(o.values); free(o.ranges);
+    free(o.values); free(o.ranges); free(o.sym_params);
     dh_free(m);
     return status;
 }

@@ -1,0 +1,554 @@
+/* sym.c - the closed forms of a model by the textbook formulas (sym.h), and their check
+ * against the numeric kernels. */
+#include "sym.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dyn.h"
+#include "kin.h"
+
+typedef dhp_poly poly;
+
+static const dhp_num ONE = { 1, 1, 1 }, MINUS = { -1, 1, -1 };
+
+static int sym_fail(dh_sym *s, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->err, sizeof s->err, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+static const struct { const char *word; int bit; } what_words[] = {
+    { "A", DH_SYM_A }, { "T", DH_SYM_T }, { "J", DH_SYM_J }, { "D", DH_SYM_D }, { "c", DH_SYM_c },
+    { "C", DH_SYM_C }, { "g", DH_SYM_g }, { "tau", DH_SYM_tau }, { "V", DH_SYM_V }, { "K", DH_SYM_K },
+};
+
+int dh_sym_what(const char *s, int *what, char *err, size_t len)
+{
+    *what = 0;
+    while (*s) {
+        const char *e = strchr(s, ',');
+        size_t n = e ? (size_t)(e - s) : strlen(s);
+        int bit = 0;
+        for (size_t k = 0; k < sizeof what_words / sizeof what_words[0]; k++)
+            if (strlen(what_words[k].word) == n && !strncmp(what_words[k].word, s, n)) bit = what_words[k].bit;
+        if (!bit) {
+            snprintf(err, len, "unknown quantity '%.*s' (A T J D c C g tau V K)", (int)(n < 20 ? n : 20), s);
+            return -1;
+        }
+        *what |= bit;
+        s += n + (e != NULL);
+    }
+    if (!*what) { snprintf(err, len, "empty list of quantities"); return -1; }
+    return 0;
+}
+
+/* a constant of the model: right-angle cosines and sines come out as exact 0 and 1 */
+static dhp_num snap(double x)
+{
+    if (fabs(x) < 1e-14) return dhp_rat(0, 1);
+    if (fabs(x - 1) < 1e-14) return dhp_rat(1, 1);
+    if (fabs(x + 1) < 1e-14) return dhp_rat(-1, 1);
+    return dhp_real(x);
+}
+
+static poly cst(dh_sym *s, double x) { return dhp_const(&s->sp, snap(x)); }
+
+/* a + b c (products and sums of a matrix entry) */
+static void madd(dh_sym *s, poly *acc, const poly *b, const poly *c)
+{
+    poly t = dhp_mul(&s->sp, b, c);
+    dhp_acc(&s->sp, acc, &t, ONE);
+    dhp_free(&t);
+}
+
+/* a frame as 12 polys: R row-major (9), p (3) */
+typedef struct { poly x[12]; } pframe;
+
+static void pframe_free(pframe *f) { for (int i = 0; i < 12; i++) dhp_free(&f->x[i]); }
+
+static void pframe_const(dh_sym *s, const dh_frame *f, pframe *out)
+{
+    for (int i = 0; i < 9; i++) out->x[i] = cst(s, f->R[i]);
+    for (int i = 0; i < 3; i++) out->x[9 + i] = cst(s, f->p[i]);
+}
+
+/* out = a b */
+static void pframe_mul(dh_sym *s, const pframe *a, const pframe *b, pframe *out)
+{
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) {
+            poly acc = dhp_zero();
+            for (int k = 0; k < 3; k++) madd(s, &acc, &a->x[3 * r + k], &b->x[3 * k + c]);
+            out->x[3 * r + c] = acc;
+        }
+        poly acc = dhp_copy(&s->sp, &a->x[9 + r]);
+        for (int k = 0; k < 3; k++) madd(s, &acc, &a->x[3 * r + k], &b->x[9 + k]);
+        out->x[9 + r] = acc;
+    }
+}
+
+/* cos and sin of k q_j, k an integer */
+static void trig_multiple(dh_sym *s, int j, int k, poly *c, poly *sn)
+{
+    poly c1 = dhp_var(&s->sp, 2 * j), s1 = dhp_var(&s->sp, 2 * j + 1);
+    *c = dhp_const(&s->sp, ONE);
+    *sn = dhp_zero();
+    for (int m = 0; m < abs(k); m++) {
+        poly a = dhp_mul(&s->sp, c, &c1), b = dhp_mul(&s->sp, sn, &s1);
+        poly x = dhp_mul(&s->sp, sn, &c1), y = dhp_mul(&s->sp, c, &s1);
+        dhp_free(c); dhp_free(sn);
+        *c = dhp_add(&s->sp, &a, &b, MINUS);
+        *sn = dhp_add(&s->sp, &x, &y, ONE);
+        dhp_free(&a); dhp_free(&b); dhp_free(&x); dhp_free(&y);
+    }
+    if (k < 0) { poly t = dhp_scale(&s->sp, sn, MINUS); dhp_free(sn); *sn = t; }
+    dhp_free(&c1); dhp_free(&s1);
+}
+
+/* A_i from the link's constants and its joint variable */
+static int link_matrix(dh_sym *s, int i, pframe *A)
+{
+    const dh_model *m = s->m;
+    int type = m->link_type[i];
+    poly ct = cst(s, cos(m->link_theta0[i])), st = cst(s, sin(m->link_theta0[i]));
+    poly d = cst(s, m->link_d0[i]);
+    for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
+        int j = m->term_q[t];
+        double a = m->term_coef[t];
+        if (type == DH_REVOLUTE) {
+            if (!m->q_revolute[j]) return sym_fail(s, "link %d: revolute joint driven by the prismatic q%d", i + 1, j + 1);
+            if (a != nearbyint(a) || fabs(a) > 16)
+                return sym_fail(s, "link %d: theta has %g*q%d; closed forms need whole multiples of the q's", i + 1, a, j + 1);
+            poly ck, sk;
+            trig_multiple(s, j, (int)a, &ck, &sk);
+            poly a1 = dhp_mul(&s->sp, &ct, &ck), b1 = dhp_mul(&s->sp, &st, &sk);
+            poly a2 = dhp_mul(&s->sp, &st, &ck), b2 = dhp_mul(&s->sp, &ct, &sk);
+            dhp_free(&ct); dhp_free(&st);
+            ct = dhp_add(&s->sp, &a1, &b1, MINUS);
+            st = dhp_add(&s->sp, &a2, &b2, ONE);
+            dhp_free(&a1); dhp_free(&b1); dhp_free(&a2); dhp_free(&b2); dhp_free(&ck); dhp_free(&sk);
+        } else if (type == DH_PRISMATIC) {
+            if (m->q_revolute[j]) return sym_fail(s, "link %d: prismatic joint driven by the revolute q%d", i + 1, j + 1);
+            poly v = dhp_var(&s->sp, 2 * j);
+            dhp_acc(&s->sp, &d, &v, dhp_real(a));
+            dhp_free(&v);
+        }
+    }
+    double ca = cos(m->link_alpha[i]), sa = sin(m->link_alpha[i]), a = m->link_a[i];
+    dhp_num nca = snap(ca), nsa = snap(sa), na = snap(a);
+    dhp_num mca = dhp_num_mul(nca, MINUS), msa = dhp_num_mul(nsa, MINUS);
+    dhp_space *sp = &s->sp;
+    if (m->convention == DH_STANDARD) {
+        /* Rz(theta) Tz(d) Tx(a) Rx(alpha) */
+        A->x[0] = dhp_copy(sp, &ct); A->x[1] = dhp_scale(sp, &st, mca); A->x[2] = dhp_scale(sp, &st, nsa);
+        A->x[3] = dhp_copy(sp, &st); A->x[4] = dhp_scale(sp, &ct, nca); A->x[5] = dhp_scale(sp, &ct, msa);
+        A->x[6] = dhp_zero(); A->x[7] = dhp_const(sp, nsa); A->x[8] = dhp_const(sp, nca);
+        A->x[9] = dhp_scale(sp, &ct, na); A->x[10] = dhp_scale(sp, &st, na); A->x[11] = dhp_copy(sp, &d);
+    } else {
+        /* Rx(alpha) Tx(a) Rz(theta) Tz(d) */
+        A->x[0] = dhp_copy(sp, &ct); A->x[1] = dhp_scale(sp, &st, MINUS); A->x[2] = dhp_zero();
+        A->x[3] = dhp_scale(sp, &st, nca); A->x[4] = dhp_scale(sp, &ct, nca); A->x[5] = dhp_const(sp, msa);
+        A->x[6] = dhp_scale(sp, &st, nsa); A->x[7] = dhp_scale(sp, &ct, nsa); A->x[8] = dhp_const(sp, nca);
+        A->x[9] = dhp_const(sp, na); A->x[10] = dhp_scale(sp, &d, msa); A->x[11] = dhp_scale(sp, &d, nca);
+    }
+    dhp_free(&ct); dhp_free(&st); dhp_free(&d);
+    return 0;
+}
+
+static dh_sym_q *add_q(dh_sym *s, int what, const char *base, int rows, int cols, int depth)
+{
+    dh_sym_q *q = &s->q[s->nq_out++];
+    q->what = what;
+    snprintf(q->base, sizeof q->base, "%s", base);
+    q->rows = rows; q->cols = cols; q->depth = depth;
+    q->e = calloc((size_t)rows * cols * depth, sizeof *q->e);
+    return q;
+}
+
+/* a frame's top 3 x 4 as a quantity */
+static void frame_q(dh_sym *s, int what, const char *base, const pframe *f)
+{
+    dh_sym_q *q = add_q(s, what, base, 3, 4, 1);
+    if (!q->e) return;
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) q->e[4 * r + c] = dhp_copy(&s->sp, &f->x[3 * r + c]);
+        q->e[4 * r + 3] = dhp_copy(&s->sp, &f->x[9 + r]);
+    }
+}
+
+/* the angular-velocity Jacobian (3 x n) of link li: the z axes of the revolute joints before it */
+static void omega_jac(dh_sym *s, const pframe *F, int li, poly *W)
+{
+    const dh_model *m = s->m;
+    int n = s->n, first = m->chain_first[m->link_chain[li]];
+    for (int k = 0; k < 3 * n; k++) W[k] = dhp_zero();
+    for (int l = first; l <= li; l++) {
+        if (m->link_type[l] != DH_REVOLUTE) continue;
+        pframe base;
+        const pframe *f;
+        if (m->convention == DH_MODIFIED) f = &F[l];
+        else if (l == first) { pframe_const(s, &m->base, &base); f = &base; }
+        else f = &F[l - 1];
+        for (int t = m->term_first[l]; t < m->term_first[l + 1]; t++)
+            for (int r = 0; r < 3; r++)
+                dhp_acc(&s->sp, &W[r * n + m->term_q[t]], &f->x[3 * r + 2], dhp_real(m->term_coef[t]));
+        if (f == &base) pframe_free(&base);
+    }
+}
+
+int dh_sym_build(dh_sym *s, const dh_model *m, int what)
+{
+    memset(s, 0, sizeof *s);
+    s->m = m;
+    int n = s->n = m->nq, L = m->nlink;
+    if (n > 16) return sym_fail(s, "%d coordinates: closed forms are limited to 16", n);
+    int prism[DH_MAX_Q];
+    for (int j = 0; j < n; j++) prism[j] = !m->q_revolute[j];
+    if (dhp_space_init(&s->sp, n, s->nparam, prism)) return sym_fail(s, "out of memory");
+    dhp_space *sp = &s->sp;
+    if (what & (DH_SYM_C | DH_SYM_tau)) what |= DH_SYM_c;
+    if (what & (DH_SYM_c | DH_SYM_K)) what |= DH_SYM_D;
+    int need_dyn = what & (DH_SYM_D | DH_SYM_g | DH_SYM_V);
+    if (need_dyn) {
+        char msg[200];
+        if (dh_dyn_check(m, msg, sizeof msg)) return sym_fail(s, "%s", msg);
+    }
+
+    pframe *A = calloc((size_t)L, sizeof *A), *F = calloc((size_t)L, sizeof *F);
+    if (!A || !F) { free(A); free(F); return sym_fail(s, "out of memory"); }
+    int rc = 0;
+    for (int i = 0; i < L && !rc; i++) rc = link_matrix(s, i, &A[i]);
+    for (int c = 0; c < m->nchain && !rc; c++)
+        for (int i = m->chain_first[c]; i < m->chain_first[c + 1]; i++) {
+            if (i == m->chain_first[c]) {
+                pframe B;
+                pframe_const(s, &m->base, &B);
+                pframe_mul(s, &B, &A[i], &F[i]);
+                pframe_free(&B);
+            } else pframe_mul(s, &F[i - 1], &A[i], &F[i]);
+        }
+    pframe Tt = { 0 };
+    if (!rc) {
+        pframe E;
+        pframe_const(s, &m->tool, &E);
+        pframe_mul(s, &F[dh_tool_link(m)], &E, &Tt);
+        pframe_free(&E);
+    }
+    char name[16];
+    if (!rc && (what & DH_SYM_A))
+        for (int i = 0; i < L; i++) { snprintf(name, sizeof name, "A_%d", i + 1); frame_q(s, DH_SYM_A, name, &A[i]); }
+    if (!rc && (what & DH_SYM_T)) {
+        if (what & DH_SYM_ALL_T)
+            for (int i = 0; i < L; i++) { snprintf(name, sizeof name, "T0_%d", i + 1); frame_q(s, DH_SYM_T, name, &F[i]); }
+        frame_q(s, DH_SYM_T, "T", &Tt);
+    }
+    if (!rc && (what & DH_SYM_J)) {
+        dh_sym_q *q = add_q(s, DH_SYM_J, "J", 6, n, 1);
+        if (q->e) {
+            for (int j = 0; j < n; j++)
+                for (int r = 0; r < 3; r++) q->e[r * n + j] = dhp_diff_q(sp, &Tt.x[9 + r], j);
+            omega_jac(s, F, dh_tool_link(m), q->e + 3 * n);
+        }
+    }
+    poly *D = NULL;
+    if (!rc && need_dyn) {
+        D = calloc((size_t)n * n, sizeof *D);
+        poly Vp = dhp_zero();
+        poly *W = calloc((size_t)3 * n, sizeof *W), *Wb = calloc((size_t)3 * n, sizeof *Wb);
+        poly *Jv = calloc((size_t)3 * n, sizeof *Jv);
+        if (!D || !W || !Wb || !Jv) rc = sym_fail(s, "out of memory");
+        for (int i = 0; i < L && !rc && !sp->error; i++) {
+            if (!m->has_body[i]) continue;
+            const double *r = m->com + 3 * i, *I = m->inertia + 9 * i;
+            dhp_num mass = snap(m->mass[i]);
+            poly pc[3];
+            for (int a = 0; a < 3; a++) {
+                pc[a] = dhp_copy(sp, &F[i].x[9 + a]);
+                for (int k = 0; k < 3; k++) {
+                    poly t = dhp_scale(sp, &F[i].x[3 * a + k], snap(r[k]));
+                    dhp_acc(sp, &pc[a], &t, ONE);
+                    dhp_free(&t);
+                }
+                poly t = dhp_scale(sp, &pc[a], dhp_num_mul(mass, snap(-m->gravity[a])));
+                dhp_acc(sp, &Vp, &t, ONE);
+                dhp_free(&t);
+            }
+            if (what & DH_SYM_D) {
+                for (int a = 0; a < 3; a++)
+                    for (int j = 0; j < n; j++) Jv[a * n + j] = dhp_diff_q(sp, &pc[a], j);
+                omega_jac(s, F, i, W);
+                /* body axes: w_b = R^T w */
+                for (int a = 0; a < 3; a++)
+                    for (int j = 0; j < n; j++) {
+                        Wb[a * n + j] = dhp_zero();
+                        for (int k = 0; k < 3; k++) madd(s, &Wb[a * n + j], &F[i].x[3 * k + a], &W[k * n + j]);
+                    }
+                for (int j = 0; j < n; j++)
+                    for (int k = j; k < n; k++) {
+                        poly acc = dhp_zero();
+                        for (int a = 0; a < 3; a++) madd(s, &acc, &Jv[a * n + j], &Jv[a * n + k]);
+                        poly lin = dhp_scale(sp, &acc, mass);
+                        dhp_free(&acc);
+                        for (int a = 0; a < 3; a++)
+                            for (int b = 0; b < 3; b++) {
+                                dhp_num Iab = snap(I[3 * a + b]);
+                                if (dhp_num_zero(Iab)) continue;
+                                poly t = dhp_mul(sp, &Wb[a * n + j], &Wb[b * n + k]);
+                                dhp_acc(sp, &lin, &t, Iab);
+                                dhp_free(&t);
+                            }
+                        dhp_acc(sp, &D[j * n + k], &lin, ONE);
+                        dhp_free(&lin);
+                    }
+                for (int k = 0; k < 3 * n; k++) { dhp_free(&Jv[k]); dhp_free(&W[k]); dhp_free(&Wb[k]); }
+            }
+            for (int a = 0; a < 3; a++) dhp_free(&pc[a]);
+        }
+        free(W); free(Wb); free(Jv);
+        if (!rc && (what & DH_SYM_D)) {
+            for (int j = 0; j < n; j++) {
+                if (m->has_drive_data && m->has_drive[j]) {
+                    poly t = dhp_const(sp, dhp_num_mul(snap(m->drive_jm[j]), dhp_num_mul(snap(m->drive_g[j]), snap(m->drive_g[j]))));
+                    dhp_acc(sp, &D[j * n + j], &t, ONE);
+                    dhp_free(&t);
+                }
+                for (int k = 0; k < j; k++) D[j * n + k] = dhp_copy(sp, &D[k * n + j]);
+            }
+            dh_sym_q *q = add_q(s, DH_SYM_D, "D", n, n, 1);
+            if (q->e) for (int k = 0; k < n * n; k++) q->e[k] = dhp_copy(sp, &D[k]);
+        }
+        poly *c = NULL, *C = NULL, *g = NULL;
+        if (!rc && (what & DH_SYM_c)) {
+            /* dD[(k n + i) n + j] = d d_ij / d q_k */
+            poly *dD = calloc((size_t)n * n * n, sizeof *dD);
+            c = calloc((size_t)n * n * n, sizeof *c);
+            if (!dD || !c) rc = sym_fail(s, "out of memory");
+            for (int k = 0; k < n && !rc; k++)
+                for (int i = 0; i < n; i++)
+                    for (int j = i; j < n; j++) {
+                        dD[(k * n + i) * n + j] = dhp_diff_q(sp, &D[i * n + j], k);
+                        if (j > i) dD[(k * n + j) * n + i] = dhp_copy(sp, &dD[(k * n + i) * n + j]);
+                    }
+            dhp_num half = dhp_rat(1, 2), mhalf = dhp_rat(-1, 2);
+            for (int i = 0; i < n && !rc; i++)
+                for (int j = 0; j < n; j++)
+                    for (int k = 0; k < n; k++) {
+                        if (j < i) { c[(i * n + j) * n + k] = dhp_copy(sp, &c[(j * n + i) * n + k]); continue; }
+                        poly t = dhp_scale(sp, &dD[(i * n + k) * n + j], half);
+                        dhp_acc(sp, &t, &dD[(j * n + k) * n + i], half);
+                        dhp_acc(sp, &t, &dD[(k * n + i) * n + j], mhalf);
+                        c[(i * n + j) * n + k] = t;
+                    }
+            for (int k = 0; dD && k < n * n * n; k++) dhp_free(&dD[k]);
+            free(dD);
+            if (!rc && (what & DH_SYM_c)) {
+                dh_sym_q *q = add_q(s, DH_SYM_c, "c", n, n, n);
+                if (q->e) for (int k = 0; k < n * n * n; k++) q->e[k] = dhp_copy(sp, &c[k]);
+            }
+        }
+        if (!rc && (what & (DH_SYM_C | DH_SYM_tau))) {
+            C = calloc((size_t)n * n, sizeof *C);
+            if (!C) rc = sym_fail(s, "out of memory");
+            for (int k = 0; k < n && !rc; k++)
+                for (int j = 0; j < n; j++)
+                    for (int i = 0; i < n; i++) {
+                        poly v = dhp_var(sp, 2 * n + i);
+                        madd(s, &C[k * n + j], &c[(i * n + j) * n + k], &v);
+                        dhp_free(&v);
+                    }
+            if (!rc && (what & DH_SYM_C)) {
+                dh_sym_q *q = add_q(s, DH_SYM_C, "C", n, n, 1);
+                if (q->e) for (int k = 0; k < n * n; k++) q->e[k] = dhp_copy(sp, &C[k]);
+            }
+        }
+        if (!rc && (what & (DH_SYM_g | DH_SYM_tau))) {
+            g = calloc((size_t)n, sizeof *g);
+            if (!g) rc = sym_fail(s, "out of memory");
+            for (int k = 0; k < n && !rc; k++) g[k] = dhp_diff_q(sp, &Vp, k);
+            if (!rc && (what & DH_SYM_g)) {
+                dh_sym_q *q = add_q(s, DH_SYM_g, "g", n, 1, 1);
+                if (q->e) for (int k = 0; k < n; k++) q->e[k] = dhp_copy(sp, &g[k]);
+            }
+        }
+        if (!rc && (what & DH_SYM_tau)) {
+            dh_sym_q *q = add_q(s, DH_SYM_tau, "tau", n, 1, 1);
+            for (int k = 0; q->e && k < n; k++) {
+                poly t = dhp_copy(sp, &g[k]);
+                for (int j = 0; j < n; j++) {
+                    poly a = dhp_var(sp, 3 * n + j), b = dhp_var(sp, 2 * n + j);
+                    madd(s, &t, &D[k * n + j], &a);
+                    madd(s, &t, &C[k * n + j], &b);
+                    dhp_free(&a); dhp_free(&b);
+                }
+                if (m->has_drive_data && m->has_drive[k]) {
+                    poly b = dhp_var(sp, 2 * n + k);
+                    dhp_acc(sp, &t, &b, dhp_num_mul(snap(m->drive_b[k]), dhp_num_mul(snap(m->drive_g[k]), snap(m->drive_g[k]))));
+                    dhp_free(&b);
+                }
+                q->e[k] = t;
+            }
+        }
+        if (!rc && (what & DH_SYM_V)) {
+            dh_sym_q *q = add_q(s, DH_SYM_V, "V", 1, 1, 1);
+            if (q->e) q->e[0] = dhp_copy(sp, &Vp);
+        }
+        if (!rc && (what & DH_SYM_K)) {
+            dh_sym_q *q = add_q(s, DH_SYM_K, "K", 1, 1, 1);
+            poly t = dhp_zero();
+            for (int j = 0; j < n; j++)
+                for (int k = 0; k < n; k++) {
+                    poly a = dhp_var(sp, 2 * n + j), b = dhp_var(sp, 2 * n + k);
+                    poly ab = dhp_mul(sp, &a, &b);
+                    poly x = dhp_mul(sp, &D[j * n + k], &ab);
+                    dhp_acc(sp, &t, &x, dhp_rat(1, 2));
+                    dhp_free(&a); dhp_free(&b); dhp_free(&ab); dhp_free(&x);
+                }
+            if (q->e) q->e[0] = t; else dhp_free(&t);
+        }
+        for (int k = 0; c && k < n * n * n; k++) dhp_free(&c[k]);
+        for (int k = 0; C && k < n * n; k++) dhp_free(&C[k]);
+        for (int k = 0; g && k < n; k++) dhp_free(&g[k]);
+        free(c); free(C); free(g);
+        dhp_free(&Vp);
+        for (int k = 0; D && k < n * n; k++) dhp_free(&D[k]);
+        free(D);
+    }
+    for (int i = 0; i < L; i++) { pframe_free(&A[i]); pframe_free(&F[i]); }
+    pframe_free(&Tt);
+    free(A); free(F);
+    for (int k = 0; k < s->nq_out && !rc; k++)
+        if (!s->q[k].e) rc = sym_fail(s, "out of memory");
+    if (!rc && sp->error == 1)
+        rc = sym_fail(s, "the closed forms grow beyond %zu terms an entry or %zu term products: too large to print (fewer quantities, or --numeric, may fit)",
+                      sp->max_terms, sp->max_work);
+    if (!rc && sp->error) rc = sym_fail(s, "out of memory");
+    return rc;
+}
+
+void dh_sym_free(dh_sym *s)
+{
+    for (int k = 0; k < s->nq_out; k++) {
+        dh_sym_q *q = &s->q[k];
+        for (int t = 0; q->e && t < q->rows * q->cols * q->depth; t++) dhp_free(&q->e[t]);
+        free(q->e);
+    }
+    s->nq_out = 0;
+    dhp_space_free(&s->sp);
+}
+
+/* ---- check ---- */
+
+static unsigned long long rng_next(unsigned long long *x)
+{
+    /* splitmix64 */
+    unsigned long long z = (*x += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+static double uniform(unsigned long long *x, double lo, double hi)
+{
+    return lo + (hi - lo) * (double)(rng_next(x) >> 11) * 0x1p-53;
+}
+
+/* the kernels' values of quantity qq at the state, in the entry order */
+static void kernel_values(const dh_sym *s, const dh_sym_q *qq, dh_kin *k, dh_dyn *w, const double *q,
+                          const double *qd, const double *qdd, double *out, double *scratch)
+{
+    const dh_model *m = s->m;
+    int n = s->n;
+    switch (qq->what) {
+    case DH_SYM_A: {
+        int i = atoi(qq->base + 2) - 1;
+        double v = k->v[i], th = m->link_theta0[i], d = m->link_d0[i];
+        if (m->link_type[i] == DH_REVOLUTE) th += v;
+        if (m->link_type[i] == DH_PRISMATIC) d += v;
+        dh_frame f;
+        dhu_dh(m->convention, m->link_a[i], m->link_alpha[i], d, th, &f);
+        for (int r = 0; r < 3; r++) { for (int c = 0; c < 3; c++) out[4 * r + c] = f.R[3 * r + c]; out[4 * r + 3] = f.p[r]; }
+        return;
+    }
+    case DH_SYM_T: {
+        const dh_frame *f = strcmp(qq->base, "T") ? &k->frame[atoi(qq->base + 3) - 1] : &k->tool;
+        for (int r = 0; r < 3; r++) { for (int c = 0; c < 3; c++) out[4 * r + c] = f->R[3 * r + c]; out[4 * r + 3] = f->p[r]; }
+        return;
+    }
+    case DH_SYM_J: dh_jac_tool(m, k, 0, out); return;
+    case DH_SYM_D: dh_mass(m, q, 0, w, out); return;
+    case DH_SYM_c: dh_christoffel(m, q, w, out); return;
+    case DH_SYM_C: dh_coriolis(m, q, qd, w, out); return;
+    case DH_SYM_g: dh_gravity_exact(m, q, w, out); return;
+    case DH_SYM_V: out[0] = dh_potential(m, q, w); return;
+    case DH_SYM_K: { double kin; dh_energy(m, q, qd, 0, w, &kin, NULL); out[0] = kin; return; }
+    case DH_SYM_tau:
+        dh_inverse(m, q, qd, qdd, 0, w, out);
+        /* the kernel's friction less its viscous part: the Coulomb part sym leaves out */
+        dh_friction(m, qd, scratch);
+        for (int j = 0; j < n; j++) {
+            double visc = m->has_drive_data && m->has_drive[j] ? m->drive_g[j] * m->drive_g[j] * m->drive_b[j] * qd[j] : 0;
+            out[j] -= scratch[j] - visc;
+        }
+        return;
+    }
+}
+
+int dh_sym_check(const dh_sym *s, int samples, unsigned long long seed, double *worst, char *where, size_t len)
+{
+    const dh_model *m = s->m;
+    int n = s->n;
+    dh_kin *k = dh_kin_alloc(m);
+    dh_dyn *w = dh_dyn_alloc(m);
+    size_t maxe = (size_t)16 * (n + 1) * (n + 1) * (n + 1);
+    double *x = calloc((size_t)s->sp.nv + 1, sizeof *x), *ref = calloc(maxe, sizeof *ref);
+    double *scratch = calloc((size_t)n + 1, sizeof *scratch), *st = calloc((size_t)3 * n + 1, sizeof *st);
+    if (!k || !w || !x || !ref || !scratch || !st) {
+        dh_kin_free(k); dh_dyn_free(w); free(x); free(ref); free(scratch); free(st);
+        return -1;
+    }
+    unsigned long long rs = seed;
+    *worst = 0;
+    where[0] = 0;
+    for (int t = 0; t < samples; t++) {
+        double *q = st, *qd = st + n, *qdd = st + 2 * n;
+        for (int j = 0; j < n; j++) {
+            q[j] = m->q_revolute[j] ? uniform(&rs, -M_PI, M_PI) : uniform(&rs, -1, 1);
+            qd[j] = uniform(&rs, -2, 2);
+            qdd[j] = uniform(&rs, -2, 2);
+        }
+        dhp_point(&s->sp, q, qd, qdd, s->param_value, x);
+        dh_fk(m, q, k);
+        /* the numeric Christoffel symbols are good to 1e-11 of max |D| (dyn.h), also where
+         * they vanish: c and C count relative to that */
+        double dscale = 0;
+        if (m->has_dynamics && !dh_dyn_check(m, NULL, 0)) {
+            dh_mass(m, q, 0, w, ref);
+            for (int e = 0; e < n * n; e++) if (fabs(ref[e]) > dscale) dscale = fabs(ref[e]);
+        }
+        for (int a = 0; a < s->nq_out; a++) {
+            const dh_sym_q *qq = &s->q[a];
+            int ne = qq->rows * qq->cols * qq->depth;
+            kernel_values(s, qq, k, w, q, qd, qdd, ref, scratch);
+            double scale = 0;
+            for (int e = 0; e < ne; e++) if (fabs(ref[e]) > scale) scale = fabs(ref[e]);
+            if ((qq->what & (DH_SYM_c | DH_SYM_C)) && scale < dscale) scale = dscale;
+            if (scale < 1e-12) scale = 1e-12;
+            for (int e = 0; e < ne; e++) {
+                double err = fabs(dhp_eval(&s->sp, &qq->e[e], x) - ref[e]) / scale;
+                if (!(err <= *worst)) {
+                    *worst = err;
+                    int r = qq->depth > 1 ? e / (qq->cols * qq->depth) : e / qq->cols;
+                    snprintf(where, len, "%s entry %d (row %d) at sample %d", qq->base, e + 1, r + 1, t + 1);
+                }
+            }
+        }
+    }
+    dh_kin_free(k); dh_dyn_free(w); free(x); free(ref); free(scratch); free(st);
+    return 0;
+}

@@ -1,0 +1,410 @@
+/* symfmt.c - printing closed forms (sym.h): angle sums folded back (c1 c2 - s1 s2 is
+ * cos(q1 + q2)), then text, latex, C or python. */
+#include "sym.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAXN 16             /* coordinates (sym.c refuses more) */
+#define MAXA 24             /* trig factors in one printed term */
+
+/* cos or sin of an integer combination of the q's, to a power */
+typedef struct { signed char k[MAXN]; unsigned char sn, pow; } atom;
+
+typedef struct {
+    dhp_num c;
+    unsigned char *ne;      /* (nv) exponents of the non-trig variables (trig slots 0) */
+    int na;
+    atom a[MAXA];
+    int dead;
+} fterm;
+
+typedef struct { const dh_sym *s; int n, nv; fterm *t; size_t nt; } folded;
+
+static int atom_cmp(const void *x, const void *y)
+{
+    const atom *a = x, *b = y;
+    int r = memcmp(a->k, b->k, MAXN);
+    if (r) return r;
+    if (a->sn != b->sn) return a->sn - b->sn;
+    return a->pow - b->pow;
+}
+
+/* atoms sorted, equal ones merged into powers */
+static void canon(fterm *t)
+{
+    qsort(t->a, (size_t)t->na, sizeof t->a[0], atom_cmp);
+    int k = 0;
+    for (int i = 0; i < t->na; i++) {
+        if (k && !memcmp(t->a[k - 1].k, t->a[i].k, MAXN) && t->a[k - 1].sn == t->a[i].sn) t->a[k - 1].pow += t->a[i].pow;
+        else t->a[k++] = t->a[i];
+    }
+    t->na = k;
+}
+
+static int same_shape(const folded *f, const fterm *a, const fterm *b)
+{
+    if (memcmp(a->ne, b->ne, (size_t)f->nv) || a->na != b->na) return 0;
+    for (int i = 0; i < a->na; i++)
+        if (memcmp(a->a[i].k, b->a[i].k, MAXN) || a->a[i].sn != b->a[i].sn || a->a[i].pow != b->a[i].pow) return 0;
+    return 1;
+}
+
+/* 1 when b = a, -1 when b = -a, else 0 */
+static int num_rel(dhp_num a, dhp_num b)
+{
+    if (a.d && b.d) return a.d != b.d ? 0 : a.n == b.n ? 1 : a.n == -b.n ? -1 : 0;
+    if (fabs(a.f - b.f) <= 1e-12 * fabs(a.f)) return 1;
+    if (fabs(a.f + b.f) <= 1e-12 * fabs(a.f)) return -1;
+    return 0;
+}
+
+static int fold_init(folded *f, const dh_sym *s, const dhp_poly *p)
+{
+    f->s = s; f->n = s->n; f->nv = s->sp.nv;
+    f->nt = p->nt;
+    f->t = calloc(p->nt + 1, sizeof *f->t);
+    if (!f->t) return -1;
+    for (size_t i = 0; i < p->nt; i++) {
+        fterm *t = &f->t[i];
+        t->c = p->c[i];
+        t->ne = malloc((size_t)f->nv);
+        if (!t->ne) return -1;
+        memcpy(t->ne, p->e + i * (size_t)f->nv, (size_t)f->nv);
+        for (int j = 0; j < f->n; j++) {
+            if (s->sp.prismatic[j]) continue;
+            for (int sn = 0; sn < 2; sn++) {
+                int e = t->ne[2 * j + sn];
+                if (!e) continue;
+                if (t->na == MAXA) return -1;
+                atom *a = &t->a[t->na++];
+                memset(a, 0, sizeof *a);
+                a->k[j] = 1; a->sn = (unsigned char)sn; a->pow = (unsigned char)e;
+                t->ne[2 * j + sn] = 0;
+            }
+        }
+        canon(t);
+    }
+    return 0;
+}
+
+static void fold_free(folded *f)
+{
+    for (size_t i = 0; f->t && i < f->nt; i++) free(f->t[i].ne);
+    free(f->t);
+}
+
+/* try to merge term i with a partner through its atoms x, y; 1 when merged */
+static int fold_pair(folded *f, size_t i, int x, int y)
+{
+    fterm *t = &f->t[i];
+    atom ax = t->a[x], ay = t->a[y];
+    if (ax.pow != 1 || ay.pow != 1) return 0;
+    /* cos x cos y with sin x sin y; sin x cos y with cos x sin y */
+    if (ax.sn == 1 && ay.sn == 1) return 0;
+    if (ax.sn == 0 && ay.sn == 1) return 0;     /* taken as (y, x) */
+    fterm want = *t;
+    want.a[x].sn ^= 1;
+    want.a[y].sn ^= 1;
+    canon(&want);
+    for (size_t j = 0; j < f->nt; j++) {
+        if (j == i || f->t[j].dead || !same_shape(f, &want, &f->t[j])) continue;
+        int rel = num_rel(t->c, f->t[j].c);
+        if (!rel) continue;
+        /* cc + ss = cos(x - y), cc - ss = cos(x + y); sc + cs = sin(x + y), sc - cs = sin(x - y) */
+        int sign = ax.sn == 0 ? -rel : rel;
+        atom na = { .sn = ax.sn, .pow = 1 };
+        int nz = 0, lead = 0;
+        for (int k = 0; k < MAXN; k++) {
+            int v = ax.k[k] + sign * ay.k[k];
+            if (v > 100 || v < -100) return 0;
+            na.k[k] = (signed char)v;
+            if (v && !lead) lead = v;
+            nz |= v != 0;
+        }
+        fterm r = *t;
+        r.a[x] = r.a[--r.na];
+        if (y == r.na) y = x;
+        r.a[y] = r.a[--r.na];
+        if (nz) {
+            if (lead < 0) {
+                for (int k = 0; k < MAXN; k++) na.k[k] = (signed char)-na.k[k];
+                if (na.sn) { r.c.n = -r.c.n; r.c.f = -r.c.f; }
+            }
+            r.a[r.na++] = na;
+        } else if (na.sn) r.c = dhp_rat(0, 1);   /* sin 0 */
+        canon(&r);
+        f->t[j].dead = 1;
+        *t = r;
+        /* the result may equal another term */
+        for (size_t k = 0; k < f->nt; k++) {
+            if (k == i || f->t[k].dead || !same_shape(f, t, &f->t[k])) continue;
+            t->c = dhp_num_add(t->c, f->t[k].c);
+            f->t[k].dead = 1;
+        }
+        if (dhp_num_zero(t->c)) t->dead = 1;
+        return 1;
+    }
+    return 0;
+}
+
+static void fold_all(folded *f)
+{
+    if (f->nt > 3000) return;   /* quadratic: a huge entry stays unfolded */
+    int changed = 1;
+    while (changed) {
+        changed = 0;
+        for (size_t i = 0; i < f->nt && !changed; i++) {
+            if (f->t[i].dead) continue;
+            for (int x = 0; x < f->t[i].na && !changed; x++)
+                for (int y = 0; y < f->t[i].na && !changed; y++)
+                    if (x != y) changed = fold_pair(f, i, x, y);
+        }
+    }
+}
+
+/* ---- printing ---- */
+
+static void angle_text(FILE *o, const atom *a, int n, int latex)
+{
+    int first = 1;
+    for (int j = 0; j < n; j++) {
+        int k = a->k[j];
+        if (!k) continue;
+        if (!first) fputs(k < 0 ? " - " : " + ", o);
+        else if (k < 0) fputs("-", o);
+        if (abs(k) != 1) fprintf(o, "%d%s", abs(k), latex ? " " : "*");
+        fprintf(o, latex ? "q_{%d}" : "q%d", j + 1);
+        first = 0;
+    }
+}
+
+static void var_name(FILE *o, const dh_sym *s, int v, int fmt)
+{
+    int n = s->n;
+    int latex = fmt == DH_SYM_LATEX, c = fmt == DH_SYM_C_CODE;
+    if (v < 2 * n) fprintf(o, c ? "q[%d]" : latex ? "q_{%d}" : "q%d", c ? v / 2 : v / 2 + 1);
+    else if (v < 3 * n) fprintf(o, c ? "qd[%d]" : latex ? "\\dot q_{%d}" : "qd%d", c ? v - 2 * n : v - 2 * n + 1);
+    else if (v < 4 * n) fprintf(o, c ? "qdd[%d]" : latex ? "\\ddot q_{%d}" : "qdd%d", c ? v - 3 * n : v - 3 * n + 1);
+    else fprintf(o, "%s", s->param_name[v - 4 * n]);
+}
+
+/* C: the local that holds an atom */
+static void atom_local(FILE *o, const atom *a, int n)
+{
+    fputs(a->sn ? "s" : "c", o);
+    for (int j = 0; j < n; j++)
+        if (a->k[j]) fprintf(o, "_%s%d%s", a->k[j] < 0 ? "m" : "", j + 1, abs(a->k[j]) > 1 ? "x" : "");
+    for (int j = 0; j < n; j++)
+        if (abs(a->k[j]) > 1) fprintf(o, "%d", abs(a->k[j]));
+}
+
+static void power(FILE *o, int p, int fmt)
+{
+    if (p == 1) return;
+    fprintf(o, fmt == DH_SYM_LATEX ? "^{%d}" : fmt == DH_SYM_PYTHON ? "**%d" : "^%d", p);
+}
+
+static void print_num(FILE *o, double x, int fmt)
+{
+    char buf[40];
+    snprintf(buf, sizeof buf, "%.17g", x);
+    /* C: a double literal (no integer division) */
+    if (fmt == DH_SYM_C_CODE && !strpbrk(buf, ".eE")) strcat(buf, ".0");
+    fputs(buf, o);
+}
+
+/* one term without its sign */
+static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
+{
+    const dh_sym *s = f->s;
+    int latex = fmt == DH_SYM_LATEX, C = fmt == DH_SYM_C_CODE;
+    const char *mul = latex ? " " : "*";
+    int nf = 0;
+    double mag = fabs(t->c.f);
+    long long num = t->c.d ? llabs(t->c.n) : 0, den = t->c.d;
+    if (latex && den > 1) fprintf(o, "\\frac{%lld}{%lld} ", num, den);
+    else if (!t->c.d) { print_num(o, mag, fmt); nf++; }
+    else if (num != 1) { fprintf(o, C ? "%lld.0" : "%lld", num); nf++; }
+    for (int v = 0; v < f->nv; v++) {
+        if (!t->ne[v]) continue;
+        if (C) {
+            for (int p = 0; p < t->ne[v]; p++) { if (nf++) fputs(mul, o); var_name(o, s, v, fmt); }
+            continue;
+        }
+        if (nf++) fputs(mul, o);
+        var_name(o, s, v, fmt);
+        power(o, t->ne[v], fmt);
+    }
+    /* the atoms sort by their angle's last coordinates first: print q1's before q6's */
+    for (int i = t->na - 1; i >= 0; i--) {
+        const atom *a = &t->a[i];
+        if (C) {
+            for (int p = 0; p < a->pow; p++) { if (nf++) fputs(mul, o); atom_local(o, a, f->n); }
+            continue;
+        }
+        if (nf++) fputs(mul, o);
+        fputs(latex ? (a->sn ? "\\sin(" : "\\cos(") : (a->sn ? "sin(" : "cos("), o);
+        angle_text(o, a, f->n, latex);
+        fputs(")", o);
+        power(o, a->pow, fmt);
+    }
+    if (!nf && !(latex && den > 1)) fputs(C ? "1.0" : "1", o);
+    if (!latex && den > 1) fprintf(o, C ? "/%lld.0" : "/%lld", den);
+}
+
+static void print_folded(FILE *o, const folded *f, int fmt)
+{
+    int first = 1;
+    for (size_t i = 0; i < f->nt; i++) {
+        const fterm *t = &f->t[i];
+        if (t->dead) continue;
+        int neg = t->c.f < 0;
+        if (first) { if (neg) fputs("-", o); }
+        else fputs(neg ? " - " : " + ", o);
+        print_term(o, f, t, fmt);
+        first = 0;
+    }
+    if (first) fputs(fmt == DH_SYM_C_CODE ? "0.0" : "0", o);
+}
+
+/* the printed name of entry e of a quantity */
+static void entry_name(FILE *o, const dh_sym_q *q, int e, int fmt)
+{
+    int latex = fmt == DH_SYM_LATEX;
+    const char *b = q->base;
+    if (q->depth > 1) {
+        int n = q->rows, i = e / (n * n), j = e / n % n, k = e % n;
+        fprintf(o, latex ? "c_{%d%d%d}" : "c_%d_%d_%d", i + 1, j + 1, k + 1);
+    } else if (q->rows == 1 && q->cols == 1) fputs(b, o);
+    else if (q->cols == 1) fprintf(o, latex ? "%s_{%d}" : "%s_%d", latex && !strcmp(b, "tau") ? "\\tau" : latex && !strcmp(b, "g") ? "\\phi" : b, e + 1);
+    else if (latex) {
+        if (!strncmp(b, "A_", 2)) fprintf(o, "A_{%s,%d%d}", b + 2, e / q->cols + 1, e % q->cols + 1);
+        else if (!strncmp(b, "T0_", 3)) fprintf(o, "T^0_{%s,%d%d}", b + 3, e / q->cols + 1, e % q->cols + 1);
+        else fprintf(o, "%s_{%d%d}", b, e / q->cols + 1, e % q->cols + 1);
+    } else fprintf(o, "%s_%d_%d", b, e / q->cols + 1, e % q->cols + 1);
+}
+
+/* C: declare the locals (sines and cosines, params) an expression list needs */
+static void c_locals(FILE *o, const dh_sym *s, folded *fs, int ne)
+{
+    int n = s->n;
+    atom *seen = NULL;
+    size_t ns = 0, cap = 0;
+    unsigned char used[4 * MAXN + 256] = { 0 };
+    for (int e = 0; e < ne; e++)
+        for (size_t i = 0; i < fs[e].nt; i++) {
+            const fterm *t = &fs[e].t[i];
+            if (t->dead) continue;
+            for (int v = 4 * n; v < fs[e].nv && v < 4 * n + 256; v++) if (t->ne[v]) used[v] = 1;
+            for (int a = 0; a < t->na; a++) {
+                atom x = t->a[a];
+                x.pow = 1;
+                size_t k = 0;
+                while (k < ns && atom_cmp(&seen[k], &x)) k++;
+                if (k < ns) continue;
+                if (ns == cap) {
+                    cap = cap ? 2 * cap : 32;
+                    atom *g = realloc(seen, cap * sizeof *g);
+                    if (!g) { free(seen); return; }
+                    seen = g;
+                }
+                seen[ns++] = x;
+            }
+        }
+    for (int k = 0; k < s->nparam && 4 * n + k < 4 * n + 256; k++)
+        if (used[4 * n + k]) fprintf(o, "    const double %s = p[%d];\n", s->param_name[k], k);
+    for (size_t k = 0; k < ns; k++) {
+        fputs("    const double ", o);
+        atom_local(o, &seen[k], n);
+        fputs(seen[k].sn ? " = sin(" : " = cos(", o);
+        int first = 1;
+        for (int j = 0; j < n; j++) {
+            int c = seen[k].k[j];
+            if (!c) continue;
+            if (!first) fputs(c < 0 ? " - " : " + ", o);
+            else if (c < 0) fputs("-", o);
+            if (abs(c) != 1) fprintf(o, "%d.0 * ", abs(c));
+            fprintf(o, "q[%d]", j);
+            first = 0;
+        }
+        fputs(");\n", o);
+    }
+    free(seen);
+}
+
+static void c_ident(char *out, size_t len, const char *name)
+{
+    size_t k = 0;
+    for (const char *p = name; *p && k + 1 < len; p++)
+        out[k++] = (*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ? *p : '_';
+    out[k] = 0;
+}
+
+static int text_skip(const dh_sym_q *q, int fmt, const dhp_poly *p)
+{
+    /* text and latex name the zero Christoffel symbols once, not one by one */
+    return (fmt == DH_SYM_TEXT || fmt == DH_SYM_LATEX) && q->depth > 1 && dhp_is_zero(p);
+}
+
+int dh_sym_print(const dh_sym *s, int fmt, FILE *o)
+{
+    char robot[DH_NAME_MAX];
+    c_ident(robot, sizeof robot, s->m->name);
+    if (fmt == DH_SYM_LATEX) fputs("\\begin{align}\n", o);
+    if (fmt == DH_SYM_C_CODE)
+        fprintf(o, "/* closed forms of %s by dhsolve sym: q, qd, qdd (n = %d) in rad or m, p the params\n"
+                   " * in the order of the robot file; out row-major, 1-based names as in dhsolve(1) */\n"
+                   "#include <math.h>\n", s->m->name, s->n);
+    int first_line = 1;
+    for (int a = 0; a < s->nq_out; a++) {
+        const dh_sym_q *q = &s->q[a];
+        int ne = q->rows * q->cols * q->depth, zeros = 0;
+        folded *fs = calloc((size_t)ne, sizeof *fs);
+        if (!fs) return -1;
+        for (int e = 0; e < ne; e++) {
+            if (fold_init(&fs[e], s, &q->e[e])) { for (int k = 0; k <= e; k++) fold_free(&fs[k]); free(fs); return -1; }
+            fold_all(&fs[e]);
+        }
+        if (fmt == DH_SYM_C_CODE) {
+            char id[32];
+            c_ident(id, sizeof id, q->base);
+            fprintf(o, "\n/* %s: %d entries */\nvoid %s_%s(const double *q, const double *qd, const double *qdd, const double *p, double *out)\n{\n"
+                       "    (void)q; (void)qd; (void)qdd; (void)p;\n", q->base, ne, robot, id);
+            c_locals(o, s, fs, ne);
+            for (int e = 0; e < ne; e++) {
+                fprintf(o, "    out[%d] = ", e);
+                print_folded(o, &fs[e], fmt);
+                fputs(";\n", o);
+            }
+            fputs("}\n", o);
+        } else {
+            for (int e = 0; e < ne; e++) {
+                if (text_skip(q, fmt, &q->e[e])) { zeros++; continue; }
+                if (fmt == DH_SYM_LATEX) {
+                    if (!first_line) fputs(" \\\\\n", o);
+                    entry_name(o, q, e, fmt);
+                    fputs(" &= ", o);
+                    print_folded(o, &fs[e], fmt);
+                } else {
+                    entry_name(o, q, e, fmt);
+                    fputs(" = ", o);
+                    print_folded(o, &fs[e], fmt);
+                    fputs("\n", o);
+                }
+                first_line = 0;
+            }
+            if (zeros && fmt == DH_SYM_TEXT) fprintf(o, "# the other %d c_i_j_k are 0\n", zeros);
+            if (zeros && fmt == DH_SYM_LATEX) {
+                if (!first_line) fputs(" \\\\\n", o);
+                fprintf(o, "&\\text{the other %d } c_{ijk} = 0", zeros);
+                first_line = 0;
+            }
+        }
+        for (int e = 0; e < ne; e++) fold_free(&fs[e]);
+        free(fs);
+    }
+    if (fmt == DH_SYM_LATEX) fputs("\n\\end{align}\n", o);
+    return ferror(o);
+}

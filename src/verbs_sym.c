@@ -1,0 +1,62 @@
+/* verbs_sym.c - sym: the closed forms of the model (sym.h), printed; --check compares them
+ * with the numeric kernels. */
+#include "cli.h"
+#include "sym.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CHECK_SAMPLES 20
+#define CHECK_TOL 1e-9
+
+static int run_sym(ctx *c)
+{
+    const options *o = c->o;
+    if (o->nvalues > 1) { snprintf(c->err, sizeof c->err, "sym: one list of quantities, e.g. 'T,J,D'"); return EXIT_USAGE; }
+    int what = DH_SYM_T | DH_SYM_J | DH_SYM_D | DH_SYM_c | DH_SYM_g;
+    if (o->nvalues && dh_sym_what(o->values[0], &what, c->err, sizeof c->err)) return EXIT_USAGE;
+    /* the default list: the dynamics only when the file has them */
+    if (!o->nvalues && !c->m->has_dynamics) what = DH_SYM_T | DH_SYM_J;
+    if (o->all) what |= DH_SYM_ALL_T;
+    int fmt = o->format > DH_JSON ? o->format - DH_JSON - 1 : DH_SYM_TEXT;
+    dh_sym s;
+    if (dh_sym_build(&s, c->m, what)) {
+        snprintf(c->err, sizeof c->err, "sym: %s", s.err);
+        dh_sym_free(&s);
+        return EXIT_ROBOT;
+    }
+    int status = 0;
+    if (o->sym_check) {
+        double worst;
+        char where[64];
+        if (dh_sym_check(&s, CHECK_SAMPLES, 1, &worst, where, sizeof where)) {
+            dh_sym_free(&s);
+            snprintf(c->err, sizeof c->err, "out of memory");
+            return EXIT_SYSTEM;
+        }
+        int bad = !(worst <= CHECK_TOL);
+        dh_out_printf(c->out, "check: %d states, worst relative error %.3g (%s)%s\n", CHECK_SAMPLES, worst,
+                      where[0] ? where : "none", bad ? ": FAILED" : "");
+        if (bad) {
+            snprintf(c->err, sizeof c->err, "sym --check: %s differs from the kernels by %.3g relative (> %g)", where, worst, CHECK_TOL);
+            status = EXIT_RECORD;
+        }
+    } else {
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        int r = !f || dh_sym_print(&s, fmt, f);
+        if (f && fclose(f)) r = 1;
+        if (!r) r = dh_out_text(c->out, buf) != 0;
+        free(buf);
+        if (r) { dh_sym_free(&s); snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    }
+    dh_sym_free(&s);
+    if (dh_out_end_record(c->out) == DH_OUT_NOMEM) { snprintf(c->err, sizeof c->err, "out of memory"); return EXIT_SYSTEM; }
+    return status;
+}
+
+const verb verb_sym = { .name = "sym", .run = run_sym,
+    .summary = "closed forms of A_i, T, J, D, c_ijk, C, phi, tau, V, K (text, latex, c, python)",
+    .opts = OPT_VALUES | OPT_ALL | OPT_SYM };
