@@ -17,7 +17,7 @@ typedef struct {
     unsigned char *ne;      /* (nv) exponents of the non-trig variables (trig slots 0) */
     int na;
     atom a[MAXA];
-    int dead;
+    int dead, fresh;        /* fresh: made by a fold this round */
 } fterm;
 
 typedef struct { const dh_sym *s; int n, nv; fterm *t; size_t nt; } folded;
@@ -95,8 +95,8 @@ static void fold_free(folded *f)
     free(f->t);
 }
 
-/* try to merge term i with a partner through its atoms x, y; 1 when merged */
-static int fold_pair(folded *f, size_t i, int x, int y)
+/* try to merge term i with a partner in [lo, hi) through its atoms x, y; 1 when merged */
+static int fold_pair(folded *f, size_t i, int x, int y, size_t lo, size_t hi)
 {
     fterm *t = &f->t[i];
     atom ax = t->a[x], ay = t->a[y];
@@ -108,8 +108,8 @@ static int fold_pair(folded *f, size_t i, int x, int y)
     want.a[x].sn ^= 1;
     want.a[y].sn ^= 1;
     canon(&want);
-    for (size_t j = 0; j < f->nt; j++) {
-        if (j == i || f->t[j].dead || !same_shape(f, &want, &f->t[j])) continue;
+    for (size_t j = lo; j < hi; j++) {
+        if (j == i || f->t[j].dead || f->t[j].fresh || !same_shape(f, &want, &f->t[j])) continue;
         int rel = num_rel(t->c, f->t[j].c);
         if (!rel) continue;
         /* cc + ss = cos(x - y), cc - ss = cos(x + y); sc + cs = sin(x + y), sc - cs = sin(x - y) */
@@ -135,33 +135,87 @@ static int fold_pair(folded *f, size_t i, int x, int y)
             r.a[r.na++] = na;
         } else if (na.sn) r.c = dhp_rat(0, 1);   /* sin 0 */
         canon(&r);
+        r.fresh = 1;
         f->t[j].dead = 1;
         *t = r;
-        /* the result may equal another term */
-        for (size_t k = 0; k < f->nt; k++) {
-            if (k == i || f->t[k].dead || !same_shape(f, t, &f->t[k])) continue;
-            t->c = dhp_num_add(t->c, f->t[k].c);
-            f->t[k].dead = 1;
-        }
         if (dhp_num_zero(t->c)) t->dead = 1;
         return 1;
     }
     return 0;
 }
 
+static const folded *sort_f;
+
+/* the whole shape, then the coefficient's sign (printing order) */
+static int cmp_shape(const void *x, const void *y)
+{
+    const fterm *a = x, *b = y;
+    if (a->dead != b->dead) return a->dead - b->dead;
+    int r = memcmp(a->ne, b->ne, (size_t)sort_f->nv);
+    if (r) return r;
+    if (a->na != b->na) return a->na - b->na;
+    for (int i = 0; i < a->na; i++) {
+        r = atom_cmp(&a->a[i], &b->a[i]);
+        if (r) return r;
+    }
+    return 0;
+}
+
+/* the class of terms that may fold together: the shape with cos and sin not told apart */
+static int cmp_class(const void *x, const void *y)
+{
+    const fterm *a = x, *b = y;
+    if (a->dead != b->dead) return a->dead - b->dead;
+    int r = memcmp(a->ne, b->ne, (size_t)sort_f->nv);
+    if (r) return r;
+    if (a->na != b->na) return a->na - b->na;
+    for (int i = 0; i < a->na; i++) {
+        r = memcmp(a->a[i].k, b->a[i].k, MAXN);
+        if (r) return r;
+        if (a->a[i].pow != b->a[i].pow) return a->a[i].pow - b->a[i].pow;
+    }
+    return 0;
+}
+
+/* equal shapes summed, dead terms last; returns the live count */
+static size_t combine(folded *f)
+{
+    sort_f = f;
+    qsort(f->t, f->nt, sizeof *f->t, cmp_shape);
+    size_t live = 0;
+    for (size_t i = 0; i < f->nt; i++) {
+        fterm *t = &f->t[i];
+        t->fresh = 0;
+        if (t->dead) continue;
+        for (size_t j = i + 1; j < f->nt && !f->t[j].dead && !cmp_shape(t, &f->t[j]); j++) {
+            t->c = dhp_num_add(t->c, f->t[j].c);
+            f->t[j].dead = 1;
+        }
+        if (dhp_num_zero(t->c)) t->dead = 1;
+        else live++;
+    }
+    return live;
+}
+
+/* rounds: sum equal terms, sort by class, fold pairs inside each class */
 static void fold_all(folded *f)
 {
-    if (f->nt > 3000) return;   /* quadratic: a huge entry stays unfolded */
-    int changed = 1;
-    while (changed) {
+    for (int changed = 1; changed;) {
         changed = 0;
-        for (size_t i = 0; i < f->nt && !changed; i++) {
-            if (f->t[i].dead) continue;
-            for (int x = 0; x < f->t[i].na && !changed; x++)
-                for (int y = 0; y < f->t[i].na && !changed; y++)
-                    if (x != y) changed = fold_pair(f, i, x, y);
+        combine(f);
+        sort_f = f;
+        qsort(f->t, f->nt, sizeof *f->t, cmp_class);
+        for (size_t lo = 0; lo < f->nt && !f->t[lo].dead;) {
+            size_t hi = lo + 1;
+            while (hi < f->nt && !f->t[hi].dead && !cmp_class(&f->t[lo], &f->t[hi])) hi++;
+            for (size_t i = lo; i < hi; i++)
+                for (int x = 0; x < f->t[i].na && !f->t[i].dead && !f->t[i].fresh; x++)
+                    for (int y = 0; y < f->t[i].na && !f->t[i].fresh; y++)
+                        if (x != y && fold_pair(f, i, x, y, lo, hi)) { changed = 1; break; }
+            lo = hi;
         }
     }
+    combine(f);
 }
 
 /* ---- printing ---- */
@@ -224,7 +278,7 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
     int nf = 0;
     double mag = fabs(t->c.f);
     long long num = t->c.d ? llabs(t->c.n) : 0, den = t->c.d;
-    if (latex && den > 1) fprintf(o, "\\frac{%lld}{%lld} ", num, den);
+    if (latex && den > 1) { fprintf(o, "\\frac{%lld}{%lld}", num, den); nf++; }
     else if (!t->c.d) { print_num(o, mag, fmt); nf++; }
     else if (num != 1) { fprintf(o, C ? "%lld.0" : "%lld", num); nf++; }
     for (int v = 0; v < f->nv; v++) {
@@ -250,7 +304,7 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
         fputs(")", o);
         power(o, a->pow, fmt);
     }
-    if (!nf && !(latex && den > 1)) fputs(C ? "1.0" : "1", o);
+    if (!nf) fputs(C ? "1.0" : "1", o);
     if (!latex && den > 1) fprintf(o, C ? "/%lld.0" : "/%lld", den);
 }
 

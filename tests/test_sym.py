@@ -147,6 +147,80 @@ def test_check_all():
         ok(rc == 0, 'sym --check %s, every quantity: %s' % (f, out.strip()), out + err)
 
 
+C_DRIVER = r'''
+#include <stdio.h>
+#include <stdlib.h>
+%(protos)s
+int main(int argc, char **argv)
+{
+    int n = %(n)d;
+    double q[16], qd[16], qdd[16], p[64] = { 0 }, out[4096];
+    for (int j = 0; j < n; j++) {
+        q[j] = atof(argv[1 + j]); qd[j] = atof(argv[1 + n + j]); qdd[j] = atof(argv[1 + 2 * n + j]);
+    }
+    (void)argc;
+%(calls)s
+    return 0;
+}
+'''
+
+
+def test_c_code():
+    """the C of every quantity compiles with -Wall -Werror and equals the kernels: T, J, D, g, tau
+    (exact kernels; phi as id at rest) to 1e-12 relative, c and C to 1e-9 (the kernel's are
+    numeric derivatives)"""
+    cc = os.environ.get('CC', 'cc')
+    for name in ('planar2', 'planar2-remote', 'fivebar', 'ppp', 'arm6', 'ur5', 'puma560'):
+        rc, code, err = run('sym', robot(name), 'T,J,D,c,C,g,tau,V,K', '--format', 'c')
+        if rc != 0:
+            ok(False, '%s: sym --format c' % name, err)
+            continue
+        ident = re.search(r'void (\w+)_T\(', code).group(1)
+        n = int(re.search(r'\(n = (\d+)\)', code).group(1))
+        sizes = {'T': 12, 'J': 6 * n, 'D': n * n, 'c': n ** 3, 'C': n * n, 'g': n, 'tau': n, 'V': 1, 'K': 1}
+        calls = ''.join('    %s_%s(q, qd, qdd, p, out); printf("%s");'
+                        ' for (int i = 0; i < %d; i++) printf(" %%.17g", out[i]); printf("\\n");\n'
+                        % (ident, k, k, sizes[k]) for k in sizes)
+        with tempfile.TemporaryDirectory() as tmp:
+            src = os.path.join(tmp, 'sym.c')
+            with open(src, 'w') as f:
+                f.write(code + C_DRIVER % dict(protos='', n=n, calls=calls))
+            exe = os.path.join(tmp, 'sym')
+            p = subprocess.run([cc, '-std=c99', '-Wall', '-Wextra', '-Werror', '-O1', src, '-o', exe, '-lm'],
+                               capture_output=True, text=True)
+            ok(p.returncode == 0, '%s: the generated C compiles with -Wall -Wextra -Werror' % name, p.stderr)
+            if p.returncode:
+                continue
+            worst = {}
+            import random
+            rnd = random.Random(11)
+            for sample in range(3):
+                st = [rnd.uniform(-2, 2) for _ in range(3 * n)]
+                q, qd, qdd = st[:n], st[n:2 * n], st[2 * n:]
+                args = ['%.17g' % x for x in st]
+                got = {}
+                for line in subprocess.run([exe] + args, capture_output=True, text=True).stdout.splitlines():
+                    k, *v = line.split()
+                    got[k] = [float(x) for x in v]
+                fk = json.loads(run('fk', robot(name), *args[:n], '--format', 'json')[1])
+                jac = json.loads(run('jac', robot(name), *args[:n], '--format', 'json')[1])
+                dyn = json.loads(run('dyn', robot(name), *args[:2 * n], '--christoffel', '--format', 'json')[1])
+                tau = json.loads(run('id', robot(name), *args, '--format', 'json')[1])
+                # phi exactly: newton-euler at rest (dyn's g is a numeric derivative)
+                phi = json.loads(run('id', robot(name), *args[:n], *['0'] * (2 * n), '--format', 'json')[1])
+                flat = lambda x: [float(y) for y in (sum((flat(z) for z in x), []) if isinstance(x, list) else [x])]  # noqa: E731
+                ref = {'T': flat(fk['T'])[:12], 'J': flat(jac['J']), 'D': flat(dyn['D']), 'c': flat(dyn['christoffel']),
+                       'C': flat(dyn['C']), 'g': flat(phi['tau'])}
+                if name not in ('puma560',):   # no Coulomb friction in sym's tau
+                    ref['tau'] = flat(tau['tau'])
+                for k, r in ref.items():
+                    scale = max(max(abs(x) for x in r), max(abs(x) for x in ref['D']) if k in 'cC' else 0, 1e-12)
+                    e = max(abs(a - b) for a, b in zip(got[k], r)) / scale
+                    worst[k] = max(worst.get(k, 0), e)
+            good = all(worst[k] <= (1e-9 if k in ('c', 'C') else 1e-12) for k in worst)
+            ok(good, '%s: the C equals the kernels (worst %s)' % (name, ', '.join('%s %.1e' % kv for kv in sorted(worst.items()))))
+
+
 def test_errors():
     rc, out, err = run('sym', robot('planar2'), 'T,X')
     ok(rc == 2 and "unknown quantity 'X'" in err, 'sym: an unknown quantity is a usage error', err)
@@ -161,7 +235,7 @@ def test_errors():
 
 
 if __name__ == '__main__':
-    for t in (test_kinematics, test_dynamics, test_done_when, test_check_all, test_errors):
+    for t in (test_kinematics, test_dynamics, test_done_when, test_check_all, test_c_code, test_errors):
         try:
             t()
         except Exception as e:  # a crash of one group is one failure, the others still run
