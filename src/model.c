@@ -377,6 +377,52 @@ static void fill(spec *s, const plan *p, dh_model *m)
     m->nwarning = s->nwarning;
 }
 
+/* the params and the texts of the fields sym reads symbolically, in one allocation */
+static int keep_texts(const spec *s, const plan *p, dh_model *m)
+{
+    int L = s->nlink;
+    size_t ntext = 1;
+    for (int j = 0; j < L; j++) {
+        ntext += (size_t)s->link[j].f[0].srclen + s->link[j].f[1].srclen + 2;
+        if (p->body_of[j] >= 0)
+            for (int i = 0; i < 10; i++) ntext += (size_t)s->body[p->body_of[j]].v[i].srclen + 1;
+    }
+    for (int i = 0; i < 3; i++) ntext += (size_t)s->gravity[i].srclen + 1;
+    size_t head = align16(sizeof *m->param_name * (size_t)(s->nparam + 1)) + align16(sizeof(double) * (size_t)(s->nparam + 1)) +
+                  align16(sizeof(int) * (size_t)(12 * L + 1));
+    char *blk = calloc(1, head + ntext);
+    if (!blk) return -1;
+    m->param_name = (void *)blk;
+    m->param_value = (double *)(blk + align16(sizeof *m->param_name * (size_t)(s->nparam + 1)));
+    m->link_text = (int *)((char *)m->param_value + align16(sizeof(double) * (size_t)(s->nparam + 1)));
+    m->body_text = m->link_text + 2 * L;
+    m->nparam = s->nparam;
+    for (int k = 0; k < s->nparam; k++) {
+        snprintf(m->param_name[k], DH_NAME_MAX, "%s", s->param[k].name);
+        m->param_value[k] = s->param[k].v;
+    }
+    char *text = blk + head;
+    size_t at = 1;      /* offset 0: the empty text */
+#define KEEP(dst, fld) do { const dhs_field *f_ = (fld); \
+        if (f_->src && f_->srclen) { dst = (int)at; memcpy(text + at, f_->src, (size_t)f_->srclen); at += (size_t)f_->srclen + 1; } \
+        else dst = 0; } while (0)
+    for (int j = 0; j < L; j++) {
+        KEEP(m->link_text[2 * j], &s->link[j].f[0]);
+        KEEP(m->link_text[2 * j + 1], &s->link[j].f[1]);
+        for (int i = 0; i < 10; i++) {
+            if (p->body_of[j] >= 0) KEEP(m->body_text[10 * j + i], &s->body[p->body_of[j]].v[i]);
+            else m->body_text[10 * j + i] = 0;
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        if (s->seen_line[DHS_GRAVITY]) KEEP(m->gravity_text[i], &s->gravity[i]);
+        else m->gravity_text[i] = 0;
+    }
+#undef KEEP
+    m->text_ = text;
+    return 0;
+}
+
 dh_model *dhs_compile(spec *s)
 {
     plan p;
@@ -389,6 +435,7 @@ dh_model *dhs_compile(spec *s)
     check_config_limits(s, &p);
     dh_model *m = layout(s, &p);
     if (m) fill(s, &p, m);
+    if (m && keep_texts(s, &p, m)) { dh_free(m); fail(s, 1, 1, "out of memory"); return NULL; }
     return m;
 }
 
@@ -396,6 +443,7 @@ void dh_free(dh_model *m)
 {
     if (!m) return;
     free(m->block_);
+    free(m->param_name);     /* the start of keep_texts' allocation */
     free(m);
 }
 

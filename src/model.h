@@ -105,6 +105,17 @@ typedef struct dh_model {
     int nwarning;
 
     void *block_;                /* the one allocation behind the arrays */
+
+    /* where the numbers came from, for closed forms (sym.c keeps params as symbols): the
+     * file's params in file order, and the text of each field that may name them, as
+     * offsets into text_ ("" where the field has no text) */
+    int nparam;
+    char (*param_name)[DH_NAME_MAX];  /* (nparam) */
+    double *param_value;              /* (nparam) as the file wrote it */
+    int *link_text;                   /* (nlink x 2) d, a */
+    int *body_text;                   /* (nlink x 10) mass, com x y z, Ixx Iyy Izz Ixy Ixz Iyz */
+    int gravity_text[3];
+    char *text_;                      /* the texts; one allocation with param_name (its start) */
 } dh_model;
 
 /* parse and compile a robot file; NULL on failure with *diag filled (line 0: the file could

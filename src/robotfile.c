@@ -364,6 +364,8 @@ static int parse_field(spec *s, int line, const slice *sl, field *f)
     xparser x = { s, sl->s, sl->s + sl->len, sl->s, line, sl->col, 0 };
     f->line = line;
     f->col = sl->col;
+    f->src = sl->s;
+    f->srclen = sl->len;
     if (x_expr(&x, &f->v)) return -1;
     skipws(&x);
     if (x.p < x.e) return xerr(&x, x.p, "unexpected '%.1s'", x.p);

@@ -18,7 +18,8 @@ typedef struct {
     int pi;
 } dhs_lin;
 
-typedef struct { dhs_lin v; int line, col; } dhs_field;
+/* src: the field's text (into the file's buffer, valid while loading; NULL when none) */
+typedef struct { dhs_lin v; int line, col; const char *src; int srclen; } dhs_field;
 
 typedef struct { int op; dhs_field x; } dhs_xop;   /* op: 0..2 translate x y z, 3..5 rotate x y z */
 typedef struct { int n; dhs_xop op[DHS_MAX_OPS]; int line, col; } dhs_xform;

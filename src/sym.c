@@ -9,6 +9,7 @@
 
 #include "dyn.h"
 #include "kin.h"
+#include "numio.h"
 
 typedef dhp_poly poly;
 
@@ -58,6 +59,122 @@ static dhp_num snap(double x)
 }
 
 static poly cst(dh_sym *s, double x) { return dhp_const(&s->sp, snap(x)); }
+
+/* ---- a field's text with its params as symbols ---- */
+
+typedef struct { dh_sym *s; const char *p, *e; int bad, subst; } tparse;
+
+static poly t_expr(tparse *x);
+
+static void t_ws(tparse *x) { while (x->p < x->e && (*x->p == ' ' || *x->p == '\t')) x->p++; }
+
+static int t_name_char(char c) { return c == '_' || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9'); }
+
+static poly t_atom(tparse *x)
+{
+    dh_sym *s = x->s;
+    t_ws(x);
+    if (x->p >= x->e) { x->bad = 1; return dhp_zero(); }
+    if (*x->p == '(') {
+        x->p++;
+        poly r = t_expr(x);
+        t_ws(x);
+        if (x->p < x->e && *x->p == ')') x->p++;
+        else x->bad = 1;
+        return r;
+    }
+    if (t_name_char(*x->p) && !(*x->p >= '0' && *x->p <= '9')) {
+        const char *b = x->p;
+        while (x->p < x->e && t_name_char(*x->p)) x->p++;
+        int len = (int)(x->p - b);
+        if (len == 2 && !strncmp(b, "pi", 2)) return dhp_const(&s->sp, dhp_real(M_PI));
+        if (b[0] == 'q' && len > 1 && strspn(b + 1, "0123456789") >= (size_t)(len - 1)) return dhp_zero();  /* the joint part is the model's */
+        for (int k = 0; k < s->nparam; k++)
+            if ((int)strlen(s->param_name[k]) == len && !strncmp(s->param_name[k], b, (size_t)len)) {
+                if (x->subst && s->subst && !isnan(s->subst[k])) return dhp_const(&s->sp, dhp_real(s->subst[k]));
+                return dhp_var(&s->sp, 4 * s->n + k);
+            }
+        x->bad = 1;
+        return dhp_zero();
+    }
+    double v;
+    int range = 0;
+    size_t used = dhio_parse(x->p, x->e, &v, &range);
+    if (!used || range) { x->bad = 1; return dhp_zero(); }
+    x->p += used;
+    return dhp_const(&s->sp, dhp_real(v));
+}
+
+static poly t_unary(tparse *x)
+{
+    int neg = 0;
+    for (t_ws(x); x->p < x->e && (*x->p == '-' || *x->p == '+'); t_ws(x)) neg ^= *x->p++ == '-';
+    poly a = t_atom(x);
+    if (!neg) return a;
+    poly r = dhp_scale(&x->s->sp, &a, MINUS);
+    dhp_free(&a);
+    return r;
+}
+
+/* one term and no variable in it: a nonzero constant */
+static int is_const(const dhp_space *sp, const poly *b)
+{
+    if (b->nt != 1) return 0;
+    for (int v = 0; v < sp->nv; v++) if (b->e[v]) return 0;
+    return 1;
+}
+
+static poly t_term(tparse *x)
+{
+    poly a = t_unary(x);
+    for (t_ws(x); !x->bad && x->p < x->e && (*x->p == '*' || *x->p == '/'); t_ws(x)) {
+        char op = *x->p++;
+        poly b = t_unary(x), r;
+        if (op == '*') r = dhp_mul(&x->s->sp, &a, &b);
+        else if (is_const(&x->s->sp, &b)) {
+            dhp_num inv = b.c[0].d ? dhp_rat(b.c[0].d, b.c[0].n) : (dhp_num){ 0, 0, 1 / b.c[0].f };
+            r = dhp_scale(&x->s->sp, &a, inv);
+        } else { x->bad = 1; r = dhp_zero(); }
+        dhp_free(&a); dhp_free(&b);
+        a = r;
+    }
+    return a;
+}
+
+static poly t_expr(tparse *x)
+{
+    poly a = t_term(x);
+    for (t_ws(x); !x->bad && x->p < x->e && (*x->p == '+' || *x->p == '-'); t_ws(x)) {
+        dhp_num k = *x->p++ == '-' ? MINUS : ONE;
+        poly b = t_term(x);
+        dhp_acc(&x->s->sp, &a, &b, k);
+        dhp_free(&b);
+    }
+    return a;
+}
+
+/* the field as a polynomial in the params; its number when it has no text, names anything
+ * else, or does not evaluate to the model's value (a unit applied, a degree angle) */
+static poly field(dh_sym *s, int text, double value)
+{
+    const char *t = s->m->text_ ? s->m->text_ + text : "";
+    if (!s->nparam || !text || !*t) return cst(s, value);
+    tparse x = { s, t, t + strlen(t), 0, 0 };
+    poly a = t_expr(&x);
+    t_ws(&x);
+    double *pt = calloc((size_t)s->sp.nv + 1, sizeof *pt);
+    int good = !x.bad && x.p == x.e && pt;
+    if (good) {
+        dhp_point(&s->sp, NULL, NULL, NULL, s->m->param_value, pt);
+        double v = dhp_eval(&s->sp, &a, pt);
+        good = fabs(v - value) <= 1e-12 * fmax(1, fabs(value));
+    }
+    free(pt);
+    dhp_free(&a);
+    if (!good) return cst(s, value);
+    x = (tparse){ s, t, t + strlen(t), 0, 1 };
+    return t_expr(&x);
+}
 
 /* a + b c (products and sums of a matrix entry) */
 static void madd(dh_sym *s, poly *acc, const poly *b, const poly *c)
@@ -117,7 +234,7 @@ static int link_matrix(dh_sym *s, int i, pframe *A)
     const dh_model *m = s->m;
     int type = m->link_type[i];
     poly ct = cst(s, cos(m->link_theta0[i])), st = cst(s, sin(m->link_theta0[i]));
-    poly d = cst(s, m->link_d0[i]);
+    poly d = field(s, m->link_text[2 * i], m->link_d0[i]);
     for (int t = m->term_first[i]; t < m->term_first[i + 1]; t++) {
         int j = m->term_q[t];
         double a = m->term_coef[t];
@@ -141,23 +258,24 @@ static int link_matrix(dh_sym *s, int i, pframe *A)
         }
     }
     double ca = cos(m->link_alpha[i]), sa = sin(m->link_alpha[i]), a = m->link_a[i];
-    dhp_num nca = snap(ca), nsa = snap(sa), na = snap(a);
+    dhp_num nca = snap(ca), nsa = snap(sa);
     dhp_num mca = dhp_num_mul(nca, MINUS), msa = dhp_num_mul(nsa, MINUS);
     dhp_space *sp = &s->sp;
+    poly pa = field(s, m->link_text[2 * i + 1], a);
     if (m->convention == DH_STANDARD) {
         /* Rz(theta) Tz(d) Tx(a) Rx(alpha) */
         A->x[0] = dhp_copy(sp, &ct); A->x[1] = dhp_scale(sp, &st, mca); A->x[2] = dhp_scale(sp, &st, nsa);
         A->x[3] = dhp_copy(sp, &st); A->x[4] = dhp_scale(sp, &ct, nca); A->x[5] = dhp_scale(sp, &ct, msa);
         A->x[6] = dhp_zero(); A->x[7] = dhp_const(sp, nsa); A->x[8] = dhp_const(sp, nca);
-        A->x[9] = dhp_scale(sp, &ct, na); A->x[10] = dhp_scale(sp, &st, na); A->x[11] = dhp_copy(sp, &d);
+        A->x[9] = dhp_mul(sp, &ct, &pa); A->x[10] = dhp_mul(sp, &st, &pa); A->x[11] = dhp_copy(sp, &d);
     } else {
         /* Rx(alpha) Tx(a) Rz(theta) Tz(d) */
         A->x[0] = dhp_copy(sp, &ct); A->x[1] = dhp_scale(sp, &st, MINUS); A->x[2] = dhp_zero();
         A->x[3] = dhp_scale(sp, &st, nca); A->x[4] = dhp_scale(sp, &ct, nca); A->x[5] = dhp_const(sp, msa);
         A->x[6] = dhp_scale(sp, &st, nsa); A->x[7] = dhp_scale(sp, &ct, nsa); A->x[8] = dhp_const(sp, nca);
-        A->x[9] = dhp_const(sp, na); A->x[10] = dhp_scale(sp, &d, msa); A->x[11] = dhp_scale(sp, &d, nca);
+        A->x[9] = dhp_copy(sp, &pa); A->x[10] = dhp_scale(sp, &d, msa); A->x[11] = dhp_scale(sp, &d, nca);
     }
-    dhp_free(&ct); dhp_free(&st); dhp_free(&d);
+    dhp_free(&ct); dhp_free(&st); dhp_free(&d); dhp_free(&pa);
     return 0;
 }
 
@@ -202,10 +320,16 @@ static void omega_jac(dh_sym *s, const pframe *F, int li, poly *W)
     }
 }
 
-int dh_sym_build(dh_sym *s, const dh_model *m, int what)
+int dh_sym_build(dh_sym *s, const dh_model *m, int what, int numeric, const double *subst)
 {
     memset(s, 0, sizeof *s);
     s->m = m;
+    if (!numeric) {
+        s->nparam = m->nparam;
+        s->param_name = m->param_name;
+        s->param_value = m->param_value;
+        s->subst = subst;
+    }
     int n = s->n = m->nq, L = m->nlink;
     if (n > 16) return sym_fail(s, "%d coordinates: closed forms are limited to 16", n);
     int prism[DH_MAX_Q];
@@ -266,18 +390,20 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what)
         for (int i = 0; i < L && !rc && !sp->error; i++) {
             if (!m->has_body[i]) continue;
             const double *r = m->com + 3 * i, *I = m->inertia + 9 * i;
-            dhp_num mass = snap(m->mass[i]);
+            const int *bt = m->body_text + 10 * i;
+            /* the tensor's entries from Ixx Iyy Izz Ixy Ixz Iyz (model.c's body_tensor) */
+            static const int islot[9] = { 4, 7, 8, 7, 5, 9, 8, 9, 6 };
+            poly mass = field(s, bt[0], m->mass[i]), rp[3], Ip[9];
+            for (int k = 0; k < 3; k++) rp[k] = field(s, bt[1 + k], r[k]);
+            for (int k = 0; k < 9; k++) Ip[k] = field(s, bt[islot[k]], I[k]);
             poly pc[3];
             for (int a = 0; a < 3; a++) {
                 pc[a] = dhp_copy(sp, &F[i].x[9 + a]);
-                for (int k = 0; k < 3; k++) {
-                    poly t = dhp_scale(sp, &F[i].x[3 * a + k], snap(r[k]));
-                    dhp_acc(sp, &pc[a], &t, ONE);
-                    dhp_free(&t);
-                }
-                poly t = dhp_scale(sp, &pc[a], dhp_num_mul(mass, snap(-m->gravity[a])));
-                dhp_acc(sp, &Vp, &t, ONE);
-                dhp_free(&t);
+                for (int k = 0; k < 3; k++) madd(s, &pc[a], &F[i].x[3 * a + k], &rp[k]);
+                poly ga = field(s, m->gravity_text[a], m->gravity[a]), mg = dhp_mul(sp, &mass, &ga);
+                poly t = dhp_mul(sp, &pc[a], &mg);
+                dhp_acc(sp, &Vp, &t, MINUS);
+                dhp_free(&t); dhp_free(&ga); dhp_free(&mg);
             }
             if (what & DH_SYM_D) {
                 for (int a = 0; a < 3; a++)
@@ -293,14 +419,13 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what)
                     for (int k = j; k < n; k++) {
                         poly acc = dhp_zero();
                         for (int a = 0; a < 3; a++) madd(s, &acc, &Jv[a * n + j], &Jv[a * n + k]);
-                        poly lin = dhp_scale(sp, &acc, mass);
+                        poly lin = dhp_mul(sp, &acc, &mass);
                         dhp_free(&acc);
                         for (int a = 0; a < 3; a++)
                             for (int b = 0; b < 3; b++) {
-                                dhp_num Iab = snap(I[3 * a + b]);
-                                if (dhp_num_zero(Iab)) continue;
+                                if (dhp_is_zero(&Ip[3 * a + b])) continue;
                                 poly t = dhp_mul(sp, &Wb[a * n + j], &Wb[b * n + k]);
-                                dhp_acc(sp, &lin, &t, Iab);
+                                madd(s, &lin, &t, &Ip[3 * a + b]);
                                 dhp_free(&t);
                             }
                         dhp_acc(sp, &D[j * n + k], &lin, ONE);
@@ -308,7 +433,9 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what)
                     }
                 for (int k = 0; k < 3 * n; k++) { dhp_free(&Jv[k]); dhp_free(&W[k]); dhp_free(&Wb[k]); }
             }
-            for (int a = 0; a < 3; a++) dhp_free(&pc[a]);
+            for (int a = 0; a < 3; a++) { dhp_free(&pc[a]); dhp_free(&rp[a]); }
+            for (int k = 0; k < 9; k++) dhp_free(&Ip[k]);
+            dhp_free(&mass);
         }
         free(W); free(Wb); free(Jv);
         if (!rc && (what & DH_SYM_D)) {

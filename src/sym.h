@@ -40,6 +40,7 @@ typedef struct {
     int nparam;
     char (*param_name)[DH_NAME_MAX];   /* (nparam) */
     double *param_value;               /* (nparam) */
+    const double *subst;               /* (nparam) a value for the param, NaN: a symbol; NULL: none */
     int nq_out;
     dh_sym_q q[64];          /* the built quantities in print order */
     char err[256];
@@ -49,8 +50,9 @@ typedef struct {
 int dh_sym_what(const char *s, int *what, char *err, size_t len);
 
 /* build every quantity in what; 0, or -1 with s->err set (a size limit, a link angle that
- * is not an integer combination of q's, out of memory).  allocates. */
-int dh_sym_build(dh_sym *s, const dh_model *m, int what);
+ * is not an integer combination of q's, out of memory).  numeric: every param as its number;
+ * subst (m->nparam, NaN = keep the symbol, NULL = none): the values of --param.  allocates. */
+int dh_sym_build(dh_sym *s, const dh_model *m, int what, int numeric, const double *subst);
 void dh_sym_free(dh_sym *s);
 
 /* print every built quantity in the format; the return of ferror */

@@ -411,6 +411,17 @@ int dh_sym_print(const dh_sym *s, int fmt, FILE *o)
         fprintf(o, "/* closed forms of %s by dhsolve sym: q, qd, qdd (n = %d) in rad or m, p the params\n"
                    " * in the order of the robot file; out row-major, 1-based names as in dhsolve(1) */\n"
                    "#include <math.h>\n", s->m->name, s->n);
+    if (fmt == DH_SYM_C_CODE && s->nparam) {
+        /* the file's values (or --param's): p of every function */
+        fprintf(o, "\nconst double %s_param[%d] = {", robot, s->nparam);
+        for (int k = 0; k < s->nparam; k++) {
+            fputs(k ? ", " : " ", o);
+            print_num(o, s->subst && !isnan(s->subst[k]) ? s->subst[k] : s->param_value[k], fmt);
+        }
+        fputs(" };   /*", o);
+        for (int k = 0; k < s->nparam; k++) fprintf(o, " %s", s->param_name[k]);
+        fputs(" */\n", o);
+    }
     int first_line = 1;
     for (int a = 0; a < s->nq_out; a++) {
         const dh_sym_q *q = &s->q[a];

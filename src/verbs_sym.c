@@ -1,8 +1,10 @@
 /* verbs_sym.c - sym: the closed forms of the model (sym.h), printed; --check compares them
  * with the numeric kernels. */
 #include "cli.h"
+#include "numio.h"
 #include "sym.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,8 +22,28 @@ static int run_sym(ctx *c)
     if (!o->nvalues && !c->m->has_dynamics) what = DH_SYM_T | DH_SYM_J;
     if (o->all) what |= DH_SYM_ALL_T;
     int fmt = o->format > DH_JSON ? o->format - DH_JSON - 1 : DH_SYM_TEXT;
+    const dh_model *m = c->m;
+    double subst[m->nparam + 1];
+    for (int k = 0; k < m->nparam; k++) subst[k] = NAN;
+    for (int a = 0; a < o->nsym_params; a++) {
+        const char *arg = o->sym_params[a], *eq = strchr(arg, '=');
+        int k = 0;
+        while (eq && k < m->nparam && (strlen(m->param_name[k]) != (size_t)(eq - arg) || strncmp(m->param_name[k], arg, (size_t)(eq - arg)))) k++;
+        double v;
+        int range = 0;
+        size_t used = eq ? dhio_parse(eq + 1, eq + 1 + strlen(eq + 1), &v, &range) : 0;
+        if (!eq || k == m->nparam || !used || used != strlen(eq + 1) || range) {
+            snprintf(c->err, sizeof c->err, "sym: --param needs NAME=VALUE with NAME a param of %s, not '%.60s'", m->name, arg);
+            return EXIT_USAGE;
+        }
+        subst[k] = v;
+    }
+    if (o->nsym_params && o->sym_check) {
+        snprintf(c->err, sizeof c->err, "sym: --check compares with the file's values; leave out --param");
+        return EXIT_USAGE;
+    }
     dh_sym s;
-    if (dh_sym_build(&s, c->m, what)) {
+    if (dh_sym_build(&s, m, what, o->sym_numeric, subst)) {
         snprintf(c->err, sizeof c->err, "sym: %s", s.err);
         dh_sym_free(&s);
         return EXIT_ROBOT;

@@ -47,8 +47,19 @@ def robot(name):
     return os.path.join(ROBOTS, name + '.dh')
 
 
-def sym_python(name, what, *extra):
-    """name -> sympy expression of every printed entry"""
+def file_params(name):
+    """the robot file's params as exact numbers (the file's decimals)"""
+    out = {}
+    with open(robot(name)) as f:
+        for line in f:
+            w = line.split('#')[0].split()
+            if len(w) == 3 and w[0] == 'param':
+                out[sp.Symbol(w[1])] = sp.Rational(w[2]) if all(c in '0123456789.-' for c in w[2]) else sp.sympify(w[2])
+    return out
+
+
+def sym_python(name, what, *extra, symbolic=False):
+    """name -> sympy expression of every printed entry (the file's params put in unless symbolic)"""
     rc, out, err = run('sym', robot(name), what, '--format', 'python', *extra)
     if rc != 0:
         raise RuntimeError('exit %d: %s' % (rc, err))
@@ -60,6 +71,9 @@ def sym_python(name, what, *extra):
     for line in out.splitlines():
         lhs, rhs = line.split(' = ', 1)
         out_d[lhs] = sp.sympify(rhs, locals=dict(names, sin=sp.sin, cos=sp.cos, sqrt=sp.sqrt, pi=sp.pi))
+    if not symbolic:
+        vals = file_params(name)
+        out_d = {k: v.subs(vals) for k, v in out_d.items()}
     return out_d
 
 
@@ -120,6 +134,32 @@ def test_dynamics():
         compare(name, 'D, c, C, g, tau, V, K', got, ref)
 
 
+def test_symbols():
+    """params stay symbols: planar2-remote's D, c, phi equal the textbook's in l1 l2 m1 m2 I1 I2"""
+    P = cf.make_planar2(remote=True, symbolic=True)
+    pr = P.params
+    L = cf.planar_lagrangian(P)
+    to_file = {pr['cx1']: -pr['l1'] / 2, pr['cx2']: -pr['l2'] / 2, pr['g']: sp.Rational('9.81')}
+    got = sym_python('planar2-remote', 'D,c,g', symbolic=True)
+    # the same names as real symbols on both sides
+    real = {sp.Symbol(str(x)): x for x in L.D.free_symbols | L.phi.free_symbols}
+    got = {k: v.subs(real) for k, v in got.items()}
+    ref = {'D_%d_%d' % (r + 1, c + 1): L.D[r, c].subs(to_file) for r in range(2) for c in range(2)}
+    ref.update({'g_%d' % (k + 1): L.phi[k].subs(to_file) for k in range(2)})
+    ref.update({'c_%d_%d_%d' % (i + 1, j + 1, k + 1): L.c[i][j][k].subs(to_file)
+                for i in range(2) for j in range(2) for k in range(2)})
+    compare('planar2-remote (symbols)', 'D, c, g', got, ref)
+    names = set().union(*(v.free_symbols for v in got.values()))
+    ok({str(x) for x in names} == {'q1', 'q2', 'l1', 'l2', 'm1', 'm2', 'I1', 'I2'},
+       'planar2-remote: the formulas are in q1 q2 l1 l2 m1 m2 I1 I2 (%s)' % sorted(map(str, names)))
+    rc, out, err = run('sym', robot('planar2-remote'), 'D', '--numeric')
+    ok(rc == 0 and 'D_1_2 = 3*cos(q1 - q2)/5' in out, 'planar2-remote --numeric: the params as numbers', out + err)
+    rc, out, err = run('sym', robot('planar2-remote'), 'D', '--param', 'l1=2', '--param', 'm2=1')
+    ok(rc == 0 and 'D_1_2 = l2*cos(q1 - q2)' in out, 'planar2-remote --param l1=2 --param m2=1', out + err)
+    rc, out, err = run('sym', robot('planar2-remote'), 'D', '--param', 'zz=2')
+    ok(rc == 2 and 'NAME a param of planar2_remote' in err, 'sym --param of an unknown name: usage error', err)
+
+
 def test_done_when():
     """the issue's case: D, only c112 = -c221, phi in one line each"""
     rc, out, err = run('sym', robot('planar2-remote'), 'D,c,g')
@@ -154,7 +194,8 @@ C_DRIVER = r'''
 int main(int argc, char **argv)
 {
     int n = %(n)d;
-    double q[16], qd[16], qdd[16], p[64] = { 0 }, out[4096];
+    double q[16], qd[16], qdd[16], out[4096];
+    const double *p = %(params)s;
     for (int j = 0; j < n; j++) {
         q[j] = atof(argv[1 + j]); qd[j] = atof(argv[1 + n + j]); qdd[j] = atof(argv[1 + 2 * n + j]);
     }
@@ -184,7 +225,8 @@ def test_c_code():
         with tempfile.TemporaryDirectory() as tmp:
             src = os.path.join(tmp, 'sym.c')
             with open(src, 'w') as f:
-                f.write(code + C_DRIVER % dict(protos='', n=n, calls=calls))
+                pm = re.search(r'const double (\w+_param)\[', code)
+                f.write(code + C_DRIVER % dict(protos='', n=n, calls=calls, params=pm.group(1) if pm else 'NULL'))
             exe = os.path.join(tmp, 'sym')
             p = subprocess.run([cc, '-std=c99', '-Wall', '-Wextra', '-Werror', '-O1', src, '-o', exe, '-lm'],
                                capture_output=True, text=True)
@@ -235,7 +277,7 @@ def test_errors():
 
 
 if __name__ == '__main__':
-    for t in (test_kinematics, test_dynamics, test_done_when, test_check_all, test_c_code, test_errors):
+    for t in (test_kinematics, test_dynamics, test_symbols, test_done_when, test_check_all, test_c_code, test_errors):
         try:
             t()
         except Exception as e:  # a crash of one group is one failure, the others still run
