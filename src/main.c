@@ -355,6 +355,8 @@ static int verbs_with(unsigned bit, char *out, size_t size)
 static void check_options(const options *o, const verb *v, const verb *target)
 {
     unsigned allowed = v->opts | (target ? target->opts : 0);
+    /* sym takes --all (every T_0^i) outside its row: "--all applies to fk only" stays fk's */
+    if (v == &verb_sym) allowed |= OPT_ALL;
     const char *name = (target ? target : v)->name;
     if (target && o->deg) usage_error("--deg does not apply to serve: joint states are in rad and m");
     if (target && o->echo) usage_error("--echo does not apply to serve: answers go out on LCM");

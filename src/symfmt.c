@@ -311,8 +311,9 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
 static void print_folded(FILE *o, const folded *f, int fmt)
 {
     int first = 1;
-    for (size_t i = 0; i < f->nt; i++) {
-        const fterm *t = &f->t[i];
+    /* the shape order, reversed: q1's and the first params' terms first, constants last */
+    for (size_t r = f->nt; r-- > 0;) {
+        const fterm *t = &f->t[r];
         if (t->dead) continue;
         int neg = t->c.f < 0;
         if (first) { if (neg) fputs("-", o); }

@@ -81,4 +81,4 @@ static int run_sym(ctx *c)
 
 const verb verb_sym = { .name = "sym", .run = run_sym,
     .summary = "closed forms of A_i, T, J, D, c_ijk, C, phi, tau, V, K (text, latex, c, python)",
-    .opts = OPT_VALUES | OPT_ALL | OPT_SYM };
+    .opts = OPT_VALUES | OPT_SYM };   /* and --all (main.c) */
