@@ -22,7 +22,7 @@ _dhsolve_help()
         help=$("$bin" --help 2>/dev/null)
         _dhsolve_cache_verbs=$(printf '%s\n' "$help" | awk '/^verbs:/ { v = 1; next } /^$/ { v = 0 } v && /^  [a-z]/ { print $1 }')
         _dhsolve_cache_opts=$(printf '%s\n' "$help" | grep -o -- '--[a-z][a-z-]*' | sort -u)
-        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve"
+        [[ -z $_dhsolve_cache_verbs ]] && _dhsolve_cache_verbs="info fk jac rank dyn id fd sim ik scan serve sym"
         _dhsolve_cache_bin=$bin
     fi
 }
@@ -57,7 +57,9 @@ _dhsolve()
     local opt=$prev val=$cur
     local choices=
     case $opt in
-        -f | --format) choices="pretty plain csv json" ;;
+        -f | --format) choices="pretty plain csv json"
+            [[ " ${words[*]} " == *" sym "* ]] && choices="text latex c python" ;;
+        --param) return 0 ;;
         --pose) choices="matrix quat position" ;;
         --frame) choices="base tool" ;;
         --limits) choices="warn error ignore" ;;
@@ -123,6 +125,10 @@ _dhsolve()
         *)
             # values: the robot's named configurations
             [[ $verb == info ]] && return 0
+            if [[ $verb == sym ]]; then
+                COMPREPLY=($(compgen -W "T,J,D,c,g T,J D,c,g A T J D c C g tau V K" -- "$cur"))
+                return 0
+            fi
             local configs
             configs=$("$bin" info "$robot" --format json 2>/dev/null | grep -o '"configs":{[^}]*}' | grep -o '"[^"]*":\[' | tr -d '":[')
             COMPREPLY=($(compgen -W "$configs" -- "$cur"))

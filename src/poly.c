@@ -79,7 +79,7 @@ int dhp_space_init(dhp_space *s, int n, int np, const int *prismatic)
     if (!s->prismatic) return -1;
     for (int j = 0; j < n && prismatic; j++) s->prismatic[j] = (unsigned char)(prismatic[j] != 0);
     s->max_terms = 200000;
-    s->max_work = 400000000;
+    s->max_work = 6000000;
     return 0;
 }
 
@@ -148,6 +148,9 @@ double dhp_norm(const dhp_poly *a)
 dhp_poly dhp_add(dhp_space *s, const dhp_poly *a, const dhp_poly *b, dhp_num k)
 {
     dhp_poly p;
+    /* sums count toward the budget too: a long chain's D is mostly long sums */
+    s->work += a->nt + b->nt;
+    if (s->work > s->max_work) { s->error = 1; return dhp_zero(); }
     if (s->error || alloc_terms(s, &p, a->nt + b->nt)) return dhp_zero();
     const size_t nv = (size_t)s->nv;
     size_t i = 0, j = 0, n = 0;

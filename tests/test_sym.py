@@ -135,14 +135,15 @@ def test_dynamics():
 
 
 def test_symbols():
-    """params stay symbols: planar2-remote's D, c, phi equal the textbook's in l1 l2 m1 m2 I1 I2"""
+    """params stay symbols: planar2-remote's D, c, phi equal the textbook's in l1 l2 m1 m2 I1 I2 g"""
     P = cf.make_planar2(remote=True, symbolic=True)
     pr = P.params
     L = cf.planar_lagrangian(P)
-    to_file = {pr['cx1']: -pr['l1'] / 2, pr['cx2']: -pr['l2'] / 2, pr['g']: sp.Rational('9.81')}
+    to_file = {pr['cx1']: -pr['l1'] / 2, pr['cx2']: -pr['l2'] / 2, pr['g']: sp.Symbol('g', real=True)}
     got = sym_python('planar2-remote', 'D,c,g', symbolic=True)
     # the same names as real symbols on both sides
     real = {sp.Symbol(str(x)): x for x in L.D.free_symbols | L.phi.free_symbols}
+    real[sp.Symbol('g')] = sp.Symbol('g', real=True)
     got = {k: v.subs(real) for k, v in got.items()}
     ref = {'D_%d_%d' % (r + 1, c + 1): L.D[r, c].subs(to_file) for r in range(2) for c in range(2)}
     ref.update({'g_%d' % (k + 1): L.phi[k].subs(to_file) for k in range(2)})
@@ -150,8 +151,8 @@ def test_symbols():
                 for i in range(2) for j in range(2) for k in range(2)})
     compare('planar2-remote (symbols)', 'D, c, g', got, ref)
     names = set().union(*(v.free_symbols for v in got.values()))
-    ok({str(x) for x in names} == {'q1', 'q2', 'l1', 'l2', 'm1', 'm2', 'I1', 'I2'},
-       'planar2-remote: the formulas are in q1 q2 l1 l2 m1 m2 I1 I2 (%s)' % sorted(map(str, names)))
+    ok({str(x) for x in names} == {'q1', 'q2', 'l1', 'l2', 'm1', 'm2', 'I1', 'I2', 'g'},
+       'planar2-remote: the formulas are in q1 q2 l1 l2 m1 m2 I1 I2 g (%s)' % sorted(map(str, names)))
     rc, out, err = run('sym', robot('planar2-remote'), 'D', '--numeric')
     ok(rc == 0 and 'D_1_2 = 3*cos(q1 - q2)/5' in out, 'planar2-remote --numeric: the params as numbers', out + err)
     rc, out, err = run('sym', robot('planar2-remote'), 'D', '--param', 'l1=2', '--param', 'm2=1')
