@@ -17,7 +17,11 @@ static int run_sym(ctx *c)
     const options *o = c->o;
     if (o->nvalues > 1) { snprintf(c->err, sizeof c->err, "sym: one list of quantities, e.g. 'T,J,D'"); return EXIT_USAGE; }
     int what = DH_SYM_T | DH_SYM_J | DH_SYM_D | DH_SYM_c | DH_SYM_g;
-    if (o->nvalues && dh_sym_what(o->values[0], &what, c->err, sizeof c->err)) return EXIT_USAGE;
+    char why[200];
+    if (o->nvalues && dh_sym_what(o->values[0], &what, why, sizeof why)) {
+        snprintf(c->err, sizeof c->err, "sym: %s", why);
+        return EXIT_USAGE;
+    }
     /* the default list: the dynamics only when the file has them */
     if (!o->nvalues && !c->m->has_dynamics) what = DH_SYM_T | DH_SYM_J;
     if (o->all) what |= DH_SYM_ALL_T;

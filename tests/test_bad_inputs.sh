@@ -216,6 +216,11 @@ cmd | - |  | 2 | dhsolve: missing VERB\nTry 'dhsolve --help' for more informatio
 cmd | - | fk | 2 | dhsolve: fk: missing ROBOT file\nTry 'dhsolve --help' for more information.
 cmd | - | solve tests/bad/good_limits.dh | 2 | dhsolve: unknown verb 'solve'\nTry 'dhsolve --help' for more information.
 cmd | - | fk tests/bad/mass_bad.dh 0 0 --bogus | 2 | dhsolve: unknown option '--bogus'\nTry 'dhsolve --help' for more information.
+cmd | - | sym tests/bad/good_limits.dh T,Q | 2 | dhsolve: sym: unknown quantity 'Q' (A T J D c C g tau V K)
+cmd | - | sym tests/bad/good_limits.dh -f json | 2 | dhsolve: sym: unknown format 'json' (text, latex, c, python)\nTry 'dhsolve --help' for more information.
+cmd | - | sym tests/bad/good_limits.dh --param nope=1 | 2 | dhsolve: sym: --param needs NAME=VALUE with NAME a param of limited, not 'nope=1'
+cmd | - | sym tests/bad/good_limits.dh T T | 2 | dhsolve: sym: one list of quantities, e.g. 'T,J,D'
+cmd | - | fk tests/bad/good_limits.dh 0 0 --numeric | 2 | dhsolve: --numeric applies to sym only\nTry 'dhsolve --help' for more information.
 EOF
 }
 

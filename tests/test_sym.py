@@ -264,9 +264,29 @@ def test_c_code():
             ok(good, '%s: the C equals the kernels (worst %s)' % (name, ', '.join('%s %.1e' % kv for kv in sorted(worst.items()))))
 
 
+def test_size_limit():
+    """a 12-joint spatial chain: T and J print, the dynamics refuse with the size message, in
+    bounded time and memory (the budget is on term operations)"""
+    import time
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, 'chain12.dh')
+        with open(path, 'w') as f:
+            f.write('format 1\nrobot chain12\nconvention standard\nangles deg\ngravity 0 0 -9.81\n')
+            for i in range(1, 13):
+                f.write('link 0.1 0.2 %d q%d\n' % (90 if i % 2 else -90, i))
+            for i in range(1, 13):
+                f.write('body %d 1 0.05 0 0.02 0.01 0.01 0.01 0 0 0\n' % i)
+        rc, out, err = run('sym', path, 'T,J')
+        ok(rc == 0 and out.count('\n') == 12 + 72, 'chain12 T,J: every entry printed', err)
+        t0 = time.time()
+        rc, out, err = run('sym', path)
+        dt = time.time() - t0
+        ok(rc == 3 and 'too large to print' in err and dt < 30, 'chain12 T,J,D,c,g: refused with the size message in %.1f s' % dt, err)
+
+
 def test_errors():
     rc, out, err = run('sym', robot('planar2'), 'T,X')
-    ok(rc == 2 and "unknown quantity 'X'" in err, 'sym: an unknown quantity is a usage error', err)
+    ok(rc == 2 and "sym: unknown quantity 'X'" in err, 'sym: an unknown quantity is a usage error', err)
     rc, out, err = run('sym', robot('planar2'), '--format', 'json')
     ok(rc == 2 and "sym: unknown format 'json'" in err, 'sym: a record format is refused', err)
     rc, out, err = run('fk', robot('planar2'), '0', '0', '--format', 'latex')
@@ -278,7 +298,7 @@ def test_errors():
 
 
 if __name__ == '__main__':
-    for t in (test_kinematics, test_dynamics, test_symbols, test_done_when, test_check_all, test_c_code, test_errors):
+    for t in (test_kinematics, test_dynamics, test_symbols, test_done_when, test_check_all, test_c_code, test_size_limit, test_errors):
         try:
             t()
         except Exception as e:  # a crash of one group is one failure, the others still run
