@@ -336,6 +336,7 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what, int numeric, const doub
     for (int j = 0; j < n; j++) prism[j] = !m->q_revolute[j];
     if (dhp_space_init(&s->sp, n, s->nparam, prism)) return sym_fail(s, "out of memory");
     dhp_space *sp = &s->sp;
+    int want = what;    /* printed; what adds what they are built from */
     if (what & (DH_SYM_C | DH_SYM_tau)) what |= DH_SYM_c;
     if (what & (DH_SYM_c | DH_SYM_K)) what |= DH_SYM_D;
     int need_dyn = what & (DH_SYM_D | DH_SYM_g | DH_SYM_V);
@@ -447,8 +448,8 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what, int numeric, const doub
                 }
                 for (int k = 0; k < j; k++) D[j * n + k] = dhp_copy(sp, &D[k * n + j]);
             }
-            dh_sym_q *q = add_q(s, DH_SYM_D, "D", n, n, 1);
-            if (q->e) for (int k = 0; k < n * n; k++) q->e[k] = dhp_copy(sp, &D[k]);
+            dh_sym_q *q = want & DH_SYM_D ? add_q(s, DH_SYM_D, "D", n, n, 1) : NULL;
+            if (q && q->e) for (int k = 0; k < n * n; k++) q->e[k] = dhp_copy(sp, &D[k]);
         }
         poly *c = NULL, *C = NULL, *g = NULL;
         if (!rc && (what & DH_SYM_c)) {
@@ -474,7 +475,7 @@ int dh_sym_build(dh_sym *s, const dh_model *m, int what, int numeric, const doub
                     }
             for (int k = 0; dD && k < n * n * n; k++) dhp_free(&dD[k]);
             free(dD);
-            if (!rc && (what & DH_SYM_c)) {
+            if (!rc && (want & DH_SYM_c)) {
                 dh_sym_q *q = add_q(s, DH_SYM_c, "c", n, n, n);
                 if (q->e) for (int k = 0; k < n * n * n; k++) q->e[k] = dhp_copy(sp, &c[k]);
             }
@@ -670,8 +671,11 @@ int dh_sym_check(const dh_sym *s, int samples, unsigned long long seed, double *
                 double err = fabs(dhp_eval(&s->sp, &qq->e[e], x) - ref[e]) / scale;
                 if (!(err <= *worst)) {
                     *worst = err;
-                    int r = qq->depth > 1 ? e / (qq->cols * qq->depth) : e / qq->cols;
-                    snprintf(where, len, "%s entry %d (row %d) at sample %d", qq->base, e + 1, r + 1, t + 1);
+                    int nn = qq->rows, at = t + 1;
+                    if (qq->depth > 1) snprintf(where, len, "c_%d_%d_%d at state %d", e / (nn * nn) + 1, e / nn % nn + 1, e % nn + 1, at);
+                    else if (qq->rows * qq->cols == 1) snprintf(where, len, "%s at state %d", qq->base, at);
+                    else if (qq->cols == 1) snprintf(where, len, "%s_%d at state %d", qq->base, e + 1, at);
+                    else snprintf(where, len, "%s_%d_%d at state %d", qq->base, e / qq->cols + 1, e % qq->cols + 1, at);
                 }
             }
         }

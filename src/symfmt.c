@@ -241,7 +241,13 @@ static void var_name(FILE *o, const dh_sym *s, int v, int fmt)
     if (v < 2 * n) fprintf(o, c ? "q[%d]" : latex ? "q_{%d}" : "q%d", c ? v / 2 : v / 2 + 1);
     else if (v < 3 * n) fprintf(o, c ? "qd[%d]" : latex ? "\\dot q_{%d}" : "qd%d", c ? v - 2 * n : v - 2 * n + 1);
     else if (v < 4 * n) fprintf(o, c ? "qdd[%d]" : latex ? "\\ddot q_{%d}" : "qdd%d", c ? v - 3 * n : v - 3 * n + 1);
-    else fprintf(o, "%s", s->param_name[v - 4 * n]);
+    else {
+        const char *pn = s->param_name[v - 4 * n];
+        size_t len = strlen(pn), d = len;
+        while (d > 1 && pn[d - 1] >= '0' && pn[d - 1] <= '9') d--;
+        if (latex && d < len) fprintf(o, "%.*s_{%s}", (int)d, pn, pn + d);
+        else fputs(pn, o);
+    }
 }
 
 /* C: the local that holds an atom */
@@ -269,28 +275,11 @@ static void print_num(FILE *o, double x, int fmt)
     fputs(buf, o);
 }
 
-/* one term without its sign */
-static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
+/* the sines and cosines of a term */
+static void print_atoms(FILE *o, const folded *f, const fterm *t, int fmt, int *nfp)
 {
-    const dh_sym *s = f->s;
-    int latex = fmt == DH_SYM_LATEX, C = fmt == DH_SYM_C_CODE;
+    int latex = fmt == DH_SYM_LATEX, C = fmt == DH_SYM_C_CODE, nf = *nfp;
     const char *mul = latex ? " " : "*";
-    int nf = 0;
-    double mag = fabs(t->c.f);
-    long long num = t->c.d ? llabs(t->c.n) : 0, den = t->c.d;
-    if (latex && den > 1) { fprintf(o, "\\frac{%lld}{%lld}", num, den); nf++; }
-    else if (!t->c.d) { print_num(o, mag, fmt); nf++; }
-    else if (num != 1) { fprintf(o, C ? "%lld.0" : "%lld", num); nf++; }
-    for (int v = 0; v < f->nv; v++) {
-        if (!t->ne[v]) continue;
-        if (C) {
-            for (int p = 0; p < t->ne[v]; p++) { if (nf++) fputs(mul, o); var_name(o, s, v, fmt); }
-            continue;
-        }
-        if (nf++) fputs(mul, o);
-        var_name(o, s, v, fmt);
-        power(o, t->ne[v], fmt);
-    }
     /* the atoms sort by their angle's last coordinates first: print q1's before q6's */
     for (int i = t->na - 1; i >= 0; i--) {
         const atom *a = &t->a[i];
@@ -303,6 +292,41 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
         angle_text(o, a, f->n, latex);
         fputs(")", o);
         power(o, a->pow, fmt);
+    }
+    *nfp = nf;
+}
+
+/* one term without its sign */
+static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
+{
+    const dh_sym *s = f->s;
+    int latex = fmt == DH_SYM_LATEX, C = fmt == DH_SYM_C_CODE;
+    const char *mul = latex ? " " : "*";
+    int nf = 0;
+    double mag = fabs(t->c.f);
+    long long num = t->c.d ? llabs(t->c.n) : 0, den = t->c.d;
+    if (latex && den > 1) { fprintf(o, "\\frac{%lld}{%lld}", num, den); nf++; }
+    else if (!t->c.d) { print_num(o, mag, fmt); nf++; }
+    else if (num != 1) { fprintf(o, C ? "%lld.0" : "%lld", num); nf++; }
+    /* params and lengths, then the sines and cosines, then rates and accelerations, as the
+     * textbook writes m2 l1 l2 sin(q2) qd1 qd2 */
+    int n = f->n;
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) print_atoms(o, f, t, fmt, &nf);
+        for (int k = 0; k < f->nv; k++) {
+            int v = pass == 0 ? (k < f->nv - 4 * n ? 4 * n + k : k - (f->nv - 4 * n)) : 2 * n + k;
+            if (pass == 0 && v >= 2 * n && v < 4 * n) continue;
+            if (pass == 1 && v >= 4 * n) break;
+            if (!t->ne[v]) continue;
+            if (pass == 1 && v < 2 * n) continue;
+            if (C) {
+                for (int p = 0; p < t->ne[v]; p++) { if (nf++) fputs(mul, o); var_name(o, s, v, fmt); }
+                continue;
+            }
+            if (nf++) fputs(mul, o);
+            var_name(o, s, v, fmt);
+            power(o, t->ne[v], fmt);
+        }
     }
     if (!nf) fputs(C ? "1.0" : "1", o);
     if (!latex && den > 1) fprintf(o, C ? "/%lld.0" : "/%lld", den);
