@@ -297,7 +297,7 @@ static void print_atoms(FILE *o, const folded *f, const fterm *t, int fmt, int *
 }
 
 /* one term without its sign */
-static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
+static void print_term(FILE *o, const folded *f, const fterm *t, int fmt, int atoms)
 {
     const dh_sym *s = f->s;
     int latex = fmt == DH_SYM_LATEX, C = fmt == DH_SYM_C_CODE;
@@ -312,7 +312,7 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
      * textbook writes m2 l1 l2 sin(q2) qd1 qd2 */
     int n = f->n;
     for (int pass = 0; pass < 2; pass++) {
-        if (pass == 1) print_atoms(o, f, t, fmt, &nf);
+        if (pass == 1 && atoms) print_atoms(o, f, t, fmt, &nf);
         for (int k = 0; k < f->nv; k++) {
             int v = pass == 0 ? (k < f->nv - 4 * n ? 4 * n + k : k - (f->nv - 4 * n)) : 2 * n + k;
             if (pass == 0 && v >= 2 * n && v < 4 * n) continue;
@@ -332,19 +332,55 @@ static void print_term(FILE *o, const folded *f, const fterm *t, int fmt)
     if (!latex && den > 1) fprintf(o, C ? "/%lld.0" : "/%lld", den);
 }
 
+static int same_atoms(const fterm *a, const fterm *b)
+{
+    if (a->na != b->na) return 0;
+    for (int i = 0; i < a->na; i++)
+        if (memcmp(a->a[i].k, b->a[i].k, MAXN) || a->a[i].sn != b->a[i].sn || a->a[i].pow != b->a[i].pow) return 0;
+    return 1;
+}
+
+/* the terms; those with the same sines and cosines share them: (l2 lc3 m3 - l1 lc4 m4) cos(q1 - q2) */
 static void print_folded(FILE *o, const folded *f, int fmt)
 {
     int first = 1;
+    unsigned char *done = calloc(f->nt + 1, 1);
     /* the shape order, reversed: q1's and the first params' terms first, constants last */
     for (size_t r = f->nt; r-- > 0;) {
         const fterm *t = &f->t[r];
-        if (t->dead) continue;
-        int neg = t->c.f < 0;
-        if (first) { if (neg) fputs("-", o); }
-        else fputs(neg ? " - " : " + ", o);
-        print_term(o, f, t, fmt);
+        if (t->dead || (done && done[r])) continue;
+        size_t nsame = 0, nneg = 0;
+        for (size_t u = 0; done && t->na && u <= r; u++)
+            if (!f->t[u].dead && !done[u] && same_atoms(t, &f->t[u])) { nsame++; nneg += f->t[u].c.f < 0; }
+        if (nsame < 2) {
+            int neg = t->c.f < 0;
+            if (first) { if (neg) fputs("-", o); }
+            else fputs(neg ? " - " : " + ", o);
+            print_term(o, f, t, fmt, 1);
+            first = 0;
+            continue;
+        }
+        /* a common minus comes out of the parentheses too */
+        int flip = nneg == nsame;
+        if (first) fputs(flip ? "-(" : "(", o);
+        else fputs(flip ? " - (" : " + (", o);
+        int inner = 1;
+        for (size_t u = r + 1; u-- > 0;) {
+            const fterm *w = &f->t[u];
+            if (w->dead || done[u] || !same_atoms(t, w)) continue;
+            int neg = (w->c.f < 0) != flip;
+            if (inner) { if (neg) fputs("-", o); }
+            else fputs(neg ? " - " : " + ", o);
+            print_term(o, f, w, fmt, 0);
+            done[u] = 1;
+            inner = 0;
+        }
+        fputs(")", o);
+        int nf = 1;
+        print_atoms(o, f, t, fmt, &nf);
         first = 0;
     }
+    free(done);
     if (first) fputs(fmt == DH_SYM_C_CODE ? "0.0" : "0", o);
 }
 
