@@ -392,7 +392,7 @@ int dh_out_flush(dh_out *o)
         w += (size_t)k;
     }
     /* the record in the making (none at a record's end) moves to the front */
-    memmove(o->buf, o->buf + o->done, o->len - o->done);
+    if (o->buf) memmove(o->buf, o->buf + o->done, o->len - o->done);   /* none: nothing was written */
     o->len -= o->done;
     o->done = 0;
     o->nends = 0;
