@@ -76,6 +76,11 @@ typedef struct {
     long plan;              /* --plan N: propose N configurations instead */
     char **values;
     int nvalues;
+    /* sym (verbs_sym.c) */
+    int sym_numeric, sym_check;     /* --numeric, --check */
+    char **sym_params;              /* the --param arguments, NAME=VALUE */
+    int nsym_params;
+    const char *format_arg;         /* --format's word as given (sym has its own formats) */
 } options;
 
 typedef struct ctx ctx;
@@ -122,6 +127,7 @@ enum {
     OPT_URDF = 1 << 22,         /* --tree */
     OPT_IMPORT = 1 << 23,       /* --tip --convention */
     OPT_CALIB = 1 << 24,        /* --measure --holdout --write --free --fix --no-hayati --plan */
+    OPT_SYM = 1 << 25,          /* --numeric --param --check */
 };
 
 /* a record's values: lead values (ik: the target), then groups of nq; --deg converts the
@@ -225,5 +231,6 @@ int setup_ik_all(ctx *c);
 int eval_ik_all(ctx *c, const dh_frame *target, const double *seed, dh_item *items);
 extern const verb verb_urdf, verb_import;
 extern const verb verb_calib;
+extern const verb verb_sym;
 
 #endif

@@ -67,6 +67,7 @@ static const verb *const verbs[] = {
     &verb_traj, &verb_regress, &verb_ident, &verb_observe,
     &verb_urdf, &verb_import,
     &verb_calib,
+    &verb_sym,
 };
 #define NVERBS (sizeof verbs / sizeof verbs[0])
 
@@ -150,6 +151,9 @@ static int help(void)
          "      --fix LIST     calib: hold these at nominal\n"
          "      --no-hayati    calib: keep DH links at parallel axes (shows DH's runaway)\n"
          "      --plan N       calib: N configurations (q records) that condition the identification\n"
+         "      --numeric      sym: every param as its number\n"
+         "      --param N=V    sym: param N as the number V\n"
+         "      --check        sym: compare every formula with the numeric kernels\n"
          "  -h, --help         this help\n"
          "      --version      version\n\n"
          "exit status: 0 ok, 1 bad record, 2 usage or system error, 3 invalid robot file,\n"
@@ -173,6 +177,7 @@ enum {
     K_CHANNEL,      /* const char *, not empty */
     K_TASK,         /* int, task rows */
     K_RANGE,        /* appended to ranges */
+    K_PARAM,        /* appended to sym_params */
     K_LCM,          /* --lcm[=URL]: optional value (=URL, or a next argument with ://) */
     K_HELP, K_VERSION
 };
@@ -192,7 +197,7 @@ typedef struct {
 static const opt_spec opt_table[] = {
     { "--help", "-h", K_HELP, 0, 0, 0, NULL, NULL, 0, 0, NULL },
     { "--version", NULL, K_VERSION, 0, 0, 0, NULL, NULL, 0, 0, NULL },
-    { "--format", "-f", K_CHOICE, F(format), 0, "pretty|plain|csv|json", "unknown format '%s' (pretty, plain, csv, json)", 0, 0, NULL },
+    { "--format", "-f", K_CHOICE, F(format), 0, "pretty|plain|csv|json|text|latex|c|python", "unknown format '%s' (pretty, plain, csv, json)", 0, 0, NULL },
     { "--deg", NULL, K_FLAG, F(deg), 0, NULL, NULL, 0, 0, NULL },
     { "--all", NULL, K_FLAG, F(all), OPT_ALL, NULL, NULL, 0, 0, NULL },
     { "--christoffel", NULL, K_FLAG, F(christoffel), OPT_CHRISTOFFEL, NULL, NULL, 0, 0, NULL },
@@ -260,6 +265,9 @@ static const opt_spec opt_table[] = {
     { "--fix", NULL, K_STRING, F(fix_list), OPT_CALIB, NULL, NULL, 0, 0, NULL },
     { "--no-hayati", NULL, K_FLAG, F(no_hayati), OPT_CALIB, NULL, NULL, 0, 0, NULL },
     { "--plan", NULL, K_COUNT, F(plan), OPT_CALIB, NULL, NULL, 0, 0, NULL },
+    { "--numeric", NULL, K_FLAG, F(sym_numeric), OPT_SYM, NULL, NULL, 0, 0, NULL },
+    { "--check", NULL, K_FLAG, F(sym_check), OPT_SYM, NULL, NULL, 0, 0, NULL },
+    { "--param", NULL, K_PARAM, 0, 0, OPT_SYM, NULL, NULL, 0, 0, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -310,6 +318,7 @@ static void set_option(options *o, const opt_spec *s, const char *v)
     case K_CHOICE: {
         int k = choice(s->words, v);
         if (k < 0) usage_error(s->bad, v);
+        if (s->off == offsetof(options, format)) o->format_arg = v;
         *(int *)field = k;
         return;
     }
@@ -344,6 +353,7 @@ static void set_option(options *o, const opt_spec *s, const char *v)
         if (o->task < 0) usage_error("bad --task '%s' (rows x y z rx ry rz, e.g. 'x,y')", v);
         return;
     case K_RANGE: o->ranges[o->nranges++] = (char *)v; return;
+    case K_PARAM: o->sym_params[o->nsym_params++] = (char *)v; return;
     }
 }
 
@@ -356,7 +366,8 @@ static void parse_options(int argc, char **argv, options *o)
     o->seed = -1;
     o->values = calloc((size_t)argc, sizeof *o->values);
     o->ranges = calloc((size_t)argc, sizeof *o->ranges);
-    if (!o->values || !o->ranges) die(EXIT_SYSTEM, "out of memory");
+    o->sym_params = calloc((size_t)argc, sizeof *o->sym_params);
+    if (!o->values || !o->ranges || !o->sym_params) die(EXIT_SYSTEM, "out of memory");
     int positional = 0, dashdash = 0;
     for (int i = 1; i < argc; i++) {
         char *a = argv[i];
@@ -418,6 +429,8 @@ static int verbs_with(unsigned bit, char *out, size_t size)
 static void check_options(const options *o, const verb *v, const verb *target)
 {
     unsigned allowed = v->opts | (target ? target->opts : 0);
+    /* sym takes --all (every T_0^i) outside its row: "--all applies to fk only" stays fk's */
+    if (v == &verb_sym) allowed |= OPT_ALL;
     const char *name = (target ? target : v)->name;
     if (target && o->deg) usage_error("--deg does not apply to serve: joint states are in rad and m");
     if (target && o->echo) usage_error("--echo does not apply to serve: answers go out on LCM");
@@ -431,6 +444,9 @@ static void check_options(const options *o, const verb *v, const verb *target)
         if (2 * n > (int)NVERBS) usage_error("%s does not apply to %s%s%s", s->name, name, hint ? "; " : "", hint ? hint : "");
         usage_error("%s applies to %s only%s%s", s->name, list, hint ? "; " : "", hint ? hint : "");
     }
+    /* sym prints formulas (text latex c python), the other verbs records */
+    if (o->format_arg && (o->format > DH_JSON) != (v == &verb_sym))
+        usage_error(v == &verb_sym ? "sym: unknown format '%s' (text, latex, c, python)" : "unknown format '%s' (pretty, plain, csv, json)", o->format_arg);
     if (o->grid && o->samples) usage_error("scan: --grid and --samples exclude each other");
     /* traj: --time is the duration and --steps its division; sim: either */
     if (o->time && o->steps && !(v->opts & OPT_TRAJ)) usage_error("give --time or --steps, not both");
@@ -937,7 +953,7 @@ int main(int argc, char **argv)
     flush_out(&out);
     dh_out_free(&out);
     teardown(&c);
-    free(o.values); free(o.ranges);
+    free(o.values); free(o.ranges); free(o.sym_params);
     dh_free(m);
     return status;
 }

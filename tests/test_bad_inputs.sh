@@ -310,8 +310,8 @@ cmd | - | import tests/bad | 2 | dhsolve: tests/bad: read error
 cmd | - | import tests/bad/urdf_tree_bad.urdf --convention craig | 2 | dhsolve: --convention must be 'standard' or 'modified', not 'craig'\nTry 'dhsolve --help' for more information.
 cmd | - | fk robots/ur5.dh 0 0 0 0 0 0 --tree | 2 | dhsolve: --tree applies to urdf only\nTry 'dhsolve --help' for more information.
 cmd | - | urdf robots/ur5.dh --tip a | 2 | dhsolve: --tip applies to import only\nTry 'dhsolve --help' for more information.
-cmd | - | urdf robots/planar2-remote.dh | 3 | robots/planar2-remote.dh:29: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
-cmd | - | urdf robots/fivebar.dh | 3 | robots/fivebar.dh:34: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
+cmd | - | urdf robots/planar2-remote.dh | 3 | robots/planar2-remote.dh:30: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
+cmd | - | urdf robots/fivebar.dh | 3 | robots/fivebar.dh:43: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
 cmd | - | urdf tests/bad/number_bad.dh | 3 | tests/bad/number_bad.dh:6:8: bad number '1.2.3'
 # calib: records q T16 or q x y z, and its options
 cmd | %T/crlf_ok.txt | calib robots/planar2.dh | 1 | <stdin>:1: expected 18 values (q and the 16 of T), got 2
@@ -323,6 +323,11 @@ cmd | - | calib robots/planar2.dh --holdout /nonexistent/h.txt | 2 | dhsolve: --
 cmd | - | calib robots/planar2.dh --measure xyz | 2 | dhsolve: --measure must be 'pose' or 'position', not 'xyz'\nTry 'dhsolve --help' for more information.
 cmd | - | calib robots/planar2.dh 0 0 | 2 | dhsolve: calib takes no values\nTry 'dhsolve --help' for more information.
 cmd | - | fk robots/planar2.dh 0 0 --plan 3 | 2 | dhsolve: --plan applies to calib only\nTry 'dhsolve --help' for more information.
+cmd | - | sym tests/good/limits.dh T,Q | 2 | dhsolve: sym: unknown quantity 'Q' (A T J D c C g tau V K)
+cmd | - | sym tests/good/limits.dh -f json | 2 | dhsolve: sym: unknown format 'json' (text, latex, c, python)\nTry 'dhsolve --help' for more information.
+cmd | - | sym tests/good/limits.dh --param nope=1 | 2 | dhsolve: sym: --param needs NAME=VALUE with NAME a param of limited, not 'nope=1'
+cmd | - | sym tests/good/limits.dh T T | 2 | dhsolve: sym: one list of quantities, e.g. 'T,J,D'
+cmd | - | fk tests/good/limits.dh 0 0 --numeric | 2 | dhsolve: --numeric applies to sym only\nTry 'dhsolve --help' for more information.
 EOF
 }
 
