@@ -325,8 +325,7 @@ for mb in (range(40, 400, 8) if not BIN.endswith("-san") else []):
     if p.returncode == 0:
         break
 if BIN.endswith("-san"):
-    n += 1
-    print(f"ok {n} - out of memory while composing a record # SKIP RLIMIT_AS under the address sanitizer")
+    tap.skip("out of memory while composing a record", "RLIMIT_AS under the address sanitizer")
 else:
     check("dhsolve: out of memory" in seen and not any("write error" in x for x in seen),
           "out of memory while composing a record is 'out of memory', not a write error", seen)
