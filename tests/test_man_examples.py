@@ -70,7 +70,7 @@ def sessions(b, comments):
             cmd.append(b[i])
             i += 1
         j = i
-        while j < len(b) and not b[j].startswith("$ ") and not (comments and (b[j] == "" or b[j].startswith("# "))):
+        while j < len(b) and not b[j].startswith("$ ") and not (comments and b[j] == ""):
             j += 1
         yield "\n".join(cmd), "\n".join(b[i:j])
         i = j
