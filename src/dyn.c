@@ -53,6 +53,9 @@
 #include "la.h"
 #include "vec.h"
 
+/* doubles per joint in dh_coriolis's sums: F, V, T, A, X (6 each), dh (3), dJ (6) */
+enum { CW = 39 };
+
 struct dh_dyn {
     int n, nlink, nchain, nj;
     int simple;             /* one chain whose joints are q_0 .. q_(n-1) in order, coefficient 1 */
@@ -80,6 +83,7 @@ struct dh_dyn {
     double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
     double *dF;             /* (nj x 6) stencil of the moved momenta */
     double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_ij = sum_l dd_il/dv_j vd_l */
+    double *cw;             /* (nj x CW) per-joint sums of dh_coriolis's O(n^2) path */
     double *J;              /* (6 x n) point Jacobian */
     /* generalized coordinates */
     double *dD;             /* (n x n x n) derivative of D */
@@ -201,7 +205,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + (43 + CW) * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     w->la = dhe_ws_alloc(n, DHE_SPD);
     if (!w->kin || !w->jlink || !w->jpri || !w->lc || !w->la) {
@@ -233,6 +237,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->J = p; p += 6 * (size_t)n;
     w->Dd = p; p += (size_t)nj * nj;
     w->Pv = p; p += (size_t)nj * nj;
+    w->cw = p; p += CW * (size_t)nj;
     w->dD = p; p += nn * n;
     w->D = p; p += nn;
     w->C = p; p += nn;
@@ -572,9 +577,7 @@ static void stencil_turn(const dh_dyn *w, const double *z, const double *x, doub
 }
 
 /* dD/dv_j of one chain's link-variable D for joint j (not the chain's first): added through the
- * coupling into dD (n x n x n, upper triangles), or, when dD is NULL, contracted with the
- * link-variable rates w->vd into w->Dd (upper triangle) and w->Pv.  needs link_data and
- * composites. */
+ * coupling into dD (n x n x n, upper triangles).  needs link_data and composites. */
 static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
 {
     int n = w->n, j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
@@ -674,23 +677,6 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         }
     }
     /* entries d_il, i < j, i <= l: the twist of i at P on the change of F_l */
-    if (!dD) {
-        /* Ddot += vd_j dD/dv_j;  P[.][j] = dD/dv_j vd (both halves of the symmetric slice) */
-        int nj = w->nj;
-        const double *vd = w->vd;
-        double vj = vd[j], *Dd = w->Dd, *Pv = w->Pv;
-        for (int i = j1; i < j; i++) {
-            const double *S = w->S + 6 * i;
-            for (int l = i; l < j2; l++) {
-                const double *dF = w->dF + 6 * l;
-                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
-                Dd[i * nj + l] += vj * v;
-                Pv[i * nj + j] += v * vd[l];
-                if (l != i) Pv[l * nj + j] += v * vd[i];
-            }
-        }
-        return;
-    }
     for (int t = m->term_first[w->jlink[j]]; t < m->term_first[w->jlink[j] + 1]; t++) {
         double cf = m->term_coef[t];
         double *U = dD + (size_t)m->term_q[t] * n * n;
@@ -803,6 +789,114 @@ void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
     christoffel_of(w->n, w->dD, c);
 }
 
+/* ---- C in O(n^2): spatial algebra about the chain's point O ----
+ * twists s = (w, v) (angular, velocity of O), wrenches F = (n, f) (moment about O, force),
+ * s . F = w.n + v.f.  motion cross a x b = (wa x wb, wa x vb + va x wb), force cross
+ * a x* F = (wa x n + va x f, wa x f), and s . (a x* F) = -(a x s) . F. */
+
+static inline double pair6(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
+}
+
+/* r = a x b (motion) */
+static inline void mcross(const double *a, const double *b, double *restrict r)
+{
+    dhu_cross3(a, b, r);
+    dhu_cross3(a, b + 3, r + 3);
+    dhu_cross3_add(a + 3, b, r + 3);
+}
+
+/* r += a x* F (force) */
+static inline void fcross_add(const double *a, const double *F, double *restrict r)
+{
+    dhu_cross3_add(a, F, r);
+    dhu_cross3_add(a + 3, F + 3, r);
+    dhu_cross3_add(a, F + 3, r + 3);
+}
+
+/* r += the momentum of twist s for a massless inertia (first moment h, J about O):
+ * (J w + h x v, -h x w); the derivative of an inertia under a rigid motion has no mass */
+static inline void dinertia_add(const double *h, const double *J, const double *s, double *restrict r)
+{
+    double Jw[3];
+    symv(J, s, Jw);
+    r[0] += Jw[0]; r[1] += Jw[1]; r[2] += Jw[2];
+    dhu_cross3_add(h, s + 3, r);
+    dhu_cross3_add(s, h, r + 3);
+}
+
+/* Ddot (upper triangle) and P of chain c in link variables, exactly, in O(n^2):
+ *   d_il = S_i . F_l (i <= l), and a turn (slide) of joint j moves the links j.. rigidly with
+ *   the twist S_j:  dS_i = S_j x S_i, dF_l = S_j x* F_l (i, l >= j), while for l < j only the
+ *   composite inertia I_j in F_l changes: dF_l = dI_j S_l, dI_j = S_j x* I_j - I_j S_j x
+ *   (massless: dh = w x h + M v, dJ = [w]J - J[w] + 2 (h.v) 1 - v h^T - h v^T).  with
+ *   V_j = sum_(l<j) vd_l S_l, T_j = V_j x S_j, Phi_j = sum_(l>=j) vd_l F_l, Q_l = sum_(j>l) vd_j dI_j:
+ *     P_kj  = S_k . (S_j x* Phi_j + dI_j V_j)  (k < j),   T_j . F_k  (k >= j)
+ *     Ddot_il = S_i . ((V_l + vd_l S_l) x* F_l + Q_l S_l) + T_i . F_l  (i <= l)
+ *   the sums make each entry O(1).  needs link_data, composites, link_rates into w->vd. */
+static void coriolis_terms(dh_dyn *w, int c)
+{
+    int j1 = w->jfirst[c], j2 = w->jfirst[c + 1], nj = w->nj;
+    const double *vd = w->vd;
+    double *Dd = w->Dd, *Pv = w->Pv;
+    /* per joint: F 0, V 6, T 12, A 18, X 24, dh 30, dJ 33 */
+    double acc[6] = { 0, 0, 0, 0, 0, 0 };
+    for (int j = j1; j < j2; j++) {
+        double *cw = w->cw + CW * j, *F = cw, *V = cw + 6, *T = cw + 12, *dh = cw + 30, *dJ = cw + 33;
+        const double *S = w->tw + 6 * j, *h = w->ch + 3 * j, *J = w->cJ + 6 * j, M = w->cm[j];
+        memcpy(F, w->Fn + 3 * j, 3 * sizeof(double));
+        memcpy(F + 3, w->Ff + 3 * j, 3 * sizeof(double));
+        memcpy(V, acc, sizeof acc);
+        mcross(V, S, T);
+        for (int e = 0; e < 6; e++) acc[e] += vd[j] * S[e];
+        /* dh = w x h + M v;  dJ = W + W^T with W = [w] J, + 2 (h.v) 1 - (v h^T + h v^T) */
+        dhu_cross3(S, h, dh);
+        for (int e = 0; e < 3; e++) dh[e] += M * S[3 + e];
+        double Jf[9] = { J[0], J[3], J[4], J[3], J[1], J[5], J[4], J[5], J[2] }, W[9];
+        for (int col = 0; col < 3; col++) {
+            double Jc[3] = { Jf[col], Jf[3 + col], Jf[6 + col] }, Wc[3];
+            dhu_cross3(S, Jc, Wc);
+            W[col] = Wc[0]; W[3 + col] = Wc[1]; W[6 + col] = Wc[2];
+        }
+        const double *v = S + 3, hv2 = 2 * dhu_dot3(h, v);
+        dJ[0] = 2 * W[0] + hv2 - 2 * v[0] * h[0];
+        dJ[1] = 2 * W[4] + hv2 - 2 * v[1] * h[1];
+        dJ[2] = 2 * W[8] + hv2 - 2 * v[2] * h[2];
+        dJ[3] = W[1] + W[3] - (v[0] * h[1] + h[0] * v[1]);
+        dJ[4] = W[2] + W[6] - (v[0] * h[2] + h[0] * v[2]);
+        dJ[5] = W[5] + W[7] - (v[1] * h[2] + h[1] * v[2]);
+    }
+    /* backwards: Phi (into X, then X proper), Q, A */
+    double phi[6] = { 0, 0, 0, 0, 0, 0 }, Qh[3] = { 0, 0, 0 }, QJ[6] = { 0, 0, 0, 0, 0, 0 };
+    for (int l = j2 - 1; l >= j1; l--) {
+        double *cw = w->cw + CW * l, *F = cw, *V = cw + 6, *A = cw + 18, *X = cw + 24;
+        const double *S = w->tw + 6 * l, *dh = cw + 30, *dJ = cw + 33;
+        double Vl[6];
+        for (int e = 0; e < 6; e++) {
+            phi[e] += vd[l] * F[e];
+            Vl[e] = V[e] + vd[l] * S[e];
+            A[e] = X[e] = 0;
+        }
+        fcross_add(Vl, F, A);
+        dinertia_add(Qh, QJ, S, A);
+        fcross_add(S, phi, X);
+        dinertia_add(dh, dJ, V, X);
+        for (int e = 0; e < 3; e++) Qh[e] += vd[l] * dh[e];
+        for (int e = 0; e < 6; e++) QJ[e] += vd[l] * dJ[e];
+    }
+    for (int k = j1; k < j2; k++) {
+        const double *ck = w->cw + CW * k, *S = w->tw + 6 * k, *F = ck, *T = ck + 12;
+        double *P = Pv + k * nj, *Dr = Dd + k * nj;
+        for (int j = j1; j <= k; j++) P[j] = pair6(w->cw + CW * j + 12, F);
+        for (int j = k + 1; j < j2; j++) P[j] = pair6(S, w->cw + CW * j + 24);
+        for (int l = k; l < j2; l++) {
+            const double *cl = w->cw + CW * l;
+            Dr[l] = pair6(S, cl + 18) + pair6(T, cl);
+        }
+    }
+}
+
 /* C (n x n) += the part of M^T A M that the link-variable entry a_il = val (any i, l of one
  * chain) gives: not symmetric, so every pair of terms lands once */
 static void couple_full(const dh_model *m, const dh_dyn *w, int i, int l, double val, double *C)
@@ -813,10 +907,12 @@ static void couple_full(const dh_model *m, const dh_dyn *w, int i, int l, double
             C[m->term_q[t] * n + m->term_q[u]] += m->term_coef[t] * m->term_coef[u] * val;
 }
 
-/* contracted early: in link variables (vd = M qd) C = 1/2 (Ddot + P - P^T) with
- * Ddot = sum_j vd_j dD/dv_j and P_ij = sum_l dd_il/dv_j vd_l, which is
- * C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) in q after M^T . M;
- * no n^3 array. */
+/* C_kj = sum_i c_ijk qd_i = 1/2 (Ddot_kj + d(D qd)_k/dq_j - d(D qd)_j/dq_k): the c_ijk's first
+ * term summed with qd_i is Ddot, the second d(D qd)_k/dq_j and the third (D symmetric)
+ * d(D qd)_j/dq_k.  in link variables (vd = M qd) C = 1/2 (Ddot + P - P^T) with
+ * P_ij = sum_l dd_il/dv_j vd_l, then M^T . M; coriolis_terms gives Ddot and P exactly in
+ * O(n^2), no n^3 array and no stencil (dh_christoffel keeps the numeric path, and the tests
+ * hold the two together). */
 void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
 {
     int n = w->n, nj = w->nj;
@@ -824,10 +920,11 @@ void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w
     composites(m, w, 1);
     link_rates(m, w, qd, w->vd);
     double *Dd = w->Dd, *Pv = w->Pv;
-    memset(Dd, 0, sizeof(double) * (size_t)nj * nj);
-    memset(Pv, 0, sizeof(double) * (size_t)nj * nj);
-    for (int c = 0; c < w->nchain; c++)
-        for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, NULL);
+    if (w->nchain > 1) {    /* entries across chains stay 0 */
+        memset(Dd, 0, sizeof(double) * (size_t)nj * nj);
+        memset(Pv, 0, sizeof(double) * (size_t)nj * nj);
+    }
+    for (int c = 0; c < w->nchain; c++) coriolis_terms(w, c);
     if (w->simple) {
         for (int i = 0; i < n; i++)
             for (int l = 0; l < n; l++) {
