@@ -43,6 +43,7 @@
  * tau (dh_inverse_rnea): newton-euler per chain in base axes, exact; dh_inverse_lagrange keeps
  * D qdd + C qd + phi from the derivatives above, and the tests hold the two together.
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -55,6 +56,11 @@
 
 /* doubles per joint in dh_coriolis's sums: F, V, T, A, X (6 each), dh (3), dJ (6) */
 enum { CW = 39 };
+/* doubles per joint in the articulated-body pass: IA 36, U, pA, c, V, A 6 each, u, d, vdd */
+enum { AB = 69 };
+/* dh_forward takes the articulated-body path from this many coordinates: make bench, quick,
+ * LDLT / ABA ns: n = 6 700 / 750, 7 875 / 884, 12 1650 / 1520, 50 14400 / 6400 */
+enum { ABA_FROM = 8 };
 
 struct dh_dyn {
     int n, nlink, nchain, nj;
@@ -84,6 +90,8 @@ struct dh_dyn {
     double *dF;             /* (nj x 6) stencil of the moved momenta */
     double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_ij = sum_l dd_il/dv_j vd_l */
     double *cw;             /* (nj x CW) per-joint sums of dh_coriolis's O(n^2) path */
+    double *ab;             /* (nj x AB) articulated-body data of dh_forward_aba */
+    int aba;                /* every coordinate drives one joint, alone: qdd by dh_forward_aba */
     double *J;              /* (6 x n) point Jacobian */
     /* generalized coordinates */
     double *dD;             /* (n x n x n) derivative of D */
@@ -205,7 +213,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + (43 + CW) * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + (43 + CW + AB) * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     w->la = dhe_ws_alloc(n, DHE_SPD);
     if (!w->kin || !w->jlink || !w->jpri || !w->lc || !w->la) {
@@ -238,6 +246,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->Dd = p; p += (size_t)nj * nj;
     w->Pv = p; p += (size_t)nj * nj;
     w->cw = p; p += CW * (size_t)nj;
+    w->ab = p; p += AB * (size_t)nj;
     w->dD = p; p += nn * n;
     w->D = p; p += nn;
     w->C = p; p += nn;
@@ -273,6 +282,15 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     for (int i = 0; i < nj && w->simple; i++) {
         int l = w->jlink[i], t = m->term_first[l];
         w->simple = m->term_first[l + 1] == t + 1 && m->term_q[t] == i && m->term_coef[t] == 1;
+    }
+    /* the articulated-body algorithm runs in link variables: each joint one term, each
+     * coordinate in exactly one joint (a permutation with scale), so D_q = M^T D_v M is
+     * as sparse as D_v and the motor inertia stays on the diagonal */
+    w->aba = nj == n;
+    for (int i = 0; i < nj && w->aba; i++) {
+        int l = w->jlink[i], t = m->term_first[l];
+        w->aba = m->term_first[l + 1] == t + 1 && m->term_coef[t] != 0;
+        for (int i2 = 0; i2 < i && w->aba; i2++) w->aba = m->term_q[m->term_first[w->jlink[i2]]] != m->term_q[t];
     }
     w->h = ldexp(1.0, -10);
     w->sv[0] = sin(w->h);
@@ -1072,8 +1090,128 @@ void dh_inverse(const dh_model *m, const double *q, const double *qd, const doub
     dh_inverse_rnea(m, q, qd, qdd, rigid, w, tau);
 }
 
-int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
-               int rigid, dh_dyn *w, double *qdd)
+/* ---- forward dynamics by the articulated-body algorithm (featherstone), O(n) ----
+ * in link variables per chain, spatial quantities about the chain's point O as in
+ * coriolis_terms (inertia [J [h]x; -[h]x M 1] maps a twist to a momentum).  the base
+ * accelerates by -g; body j is the links from joint j to the next joint. */
+
+/* the 6 x 6 spatial inertia (row-major) of mass M, first moment h and J (xx yy zz xy xz yz)
+ * about O */
+static void spatial_inertia(double M, const double *h, const double *J, double *I)
+{
+    const double r[36] = {
+        J[0], J[3], J[4], 0, -h[2], h[1],
+        J[3], J[1], J[5], h[2], 0, -h[0],
+        J[4], J[5], J[2], -h[1], h[0], 0,
+        0, h[2], -h[1], M, 0, 0,
+        -h[2], 0, h[0], 0, M, 0,
+        h[1], -h[0], 0, 0, 0, M };
+    memcpy(I, r, sizeof r);
+}
+
+static inline void mat6v(const double *A, const double *x, double *restrict y)
+{
+    for (int r = 0; r < 6; r++) y[r] = pair6(A + 6 * r, x);
+}
+
+/* qdd from b = tau - f (link variables' right-hand side built here from bq, per coordinate) */
+static int aba_of(const dh_model *m, dh_dyn *w, int rigid, const double *bq, double *qdd)
+{
+    const double *gv = m->gravity;
+    double dmax = 0, dmin = INFINITY;
+    for (int c = 0; c < w->nchain; c++) {
+        int j1 = w->jfirst[c], j2 = w->jfirst[c + 1], end = m->chain_first[c + 1];
+        if (j1 == j2) continue;
+        const double *O = w->O + 3 * c;
+        /* outwards: velocities, the velocity-product accelerations c_j, body inertias and
+         * their bias momenta rates V x* I V */
+        for (int j = j1; j < j2; j++) {
+            double *ab = w->ab + AB * j, *IA = ab, *pA = ab + 42, *cj = ab + 48, *V = ab + 54;
+            const double *S = w->tw + 6 * j, vd = w->vd[j];
+            double Vp[6] = { 0, 0, 0, 0, 0, 0 };
+            if (j > j1) memcpy(Vp, w->ab + AB * (j - 1) + 54, sizeof Vp);
+            mcross(Vp, S, cj);
+            for (int e = 0; e < 6; e++) { cj[e] *= vd; V[e] = Vp[e] + vd * S[e]; }
+            double M = 0, h[3] = { 0, 0, 0 }, J[6] = { 0, 0, 0, 0, 0, 0 };
+            int lend = j + 1 < j2 ? w->jlink[j + 1] : end;
+            for (int l = w->jlink[j]; l < lend; l++) {
+                if (!w->body[l]) continue;
+                const double *cl = w->lc + 3 * l, *I = w->lI + 6 * l, ml = m->mass[l];
+                double r0 = cl[0] - O[0], r1 = cl[1] - O[1], r2 = cl[2] - O[2], rr = r0 * r0 + r1 * r1 + r2 * r2;
+                M += ml;
+                h[0] += ml * r0; h[1] += ml * r1; h[2] += ml * r2;
+                J[0] += I[0] + ml * (rr - r0 * r0);
+                J[1] += I[1] + ml * (rr - r1 * r1);
+                J[2] += I[2] + ml * (rr - r2 * r2);
+                J[3] += I[3] - ml * r0 * r1;
+                J[4] += I[4] - ml * r0 * r2;
+                J[5] += I[5] - ml * r1 * r2;
+            }
+            spatial_inertia(M, h, J, IA);
+            double IV[6];
+            mat6v(IA, V, IV);
+            memset(pA, 0, 6 * sizeof(double));
+            fcross_add(V, IV, pA);
+        }
+        /* inwards: articulated inertias and bias forces */
+        for (int j = j2 - 1; j >= j1; j--) {
+            double *ab = w->ab + AB * j, *IA = ab, *U = ab + 36, *pA = ab + 42, *cj = ab + 48;
+            const double *S = w->tw + 6 * j;
+            int t = m->term_first[w->jlink[j]], k = m->term_q[t];
+            double cf = m->term_coef[t];
+            mat6v(IA, S, U);
+            double d = pair6(S, U) + (rigid ? 0 : motor_inertia(m, k) / (cf * cf));
+            double u = bq[k] / cf - pair6(S, pA);
+            ab[66] = u;
+            ab[67] = d;
+            if (!(d > 0)) return DH_DYN_SINGULAR;   /* also nan */
+            if (d > dmax) dmax = d;
+            if (d < dmin) dmin = d;
+            if (j == j1) continue;
+            /* Ia = IA - U (U/d)^T, pa = pA + Ia c + U u/d, onto the parent; U/d keeps tiny
+             * inertias from underflowing */
+            double Ud[6], Iac[6];
+            for (int e = 0; e < 6; e++) Ud[e] = U[e] / d;
+            for (int r = 0; r < 6; r++)
+                for (int e = 0; e < 6; e++) IA[6 * r + e] -= U[r] * Ud[e];
+            mat6v(IA, cj, Iac);
+            double *pIA = w->ab + AB * (j - 1), *ppA = pIA + 42;
+            for (int r = 0; r < 36; r++) pIA[r] += IA[r];
+            for (int e = 0; e < 6; e++) ppA[e] += pA[e] + Iac[e] + Ud[e] * u;
+        }
+        /* outwards: accelerations */
+        double A[6] = { 0, 0, 0, -gv[0], -gv[1], -gv[2] };
+        for (int j = j1; j < j2; j++) {
+            double *ab = w->ab + AB * j, *U = ab + 36, *cj = ab + 48;
+            const double *S = w->tw + 6 * j;
+            for (int e = 0; e < 6; e++) A[e] += cj[e];
+            double a = (ab[66] - pair6(U, A)) / ab[67];
+            for (int e = 0; e < 6; e++) A[e] += S[e] * a;
+            int t = m->term_first[w->jlink[j]];
+            qdd[m->term_q[t]] = a / m->term_coef[t];
+        }
+    }
+    /* the definiteness test of the LDLT (dhe_spd_solve) on the pivots of this elimination */
+    if (!(dmin > dmax * 1e-14 && dmin > DBL_MIN)) return DH_DYN_SINGULAR;
+    return all_finite(w->n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
+}
+
+int dh_forward_aba(const dh_model *m, const double *q, const double *qd, const double *tau,
+                   int rigid, dh_dyn *w, double *qdd)
+{
+    int n = w->n;
+    if (!w->aba) return dh_forward_ldlt(m, q, qd, tau, rigid, w, qdd);
+    link_data(m, q, w, 1);
+    link_rates(m, w, qd, w->vd);
+    if (rigid) memset(w->f, 0, sizeof(double) * n);
+    else dh_friction(m, qd, w->f);
+    for (int k = 0; k < n; k++) w->b[k] = (tau ? tau[k] : 0) - w->f[k];
+    if (!all_finite(n, q) || !all_finite(n, qd) || !all_finite(n, w->b)) return DH_DYN_NONFINITE;
+    return aba_of(m, w, rigid, w->b, qdd);
+}
+
+int dh_forward_ldlt(const dh_model *m, const double *q, const double *qd, const double *tau,
+                    int rigid, dh_dyn *w, double *qdd)
 {
     int n = w->n;
     /* one pass over the frames: D from the composites, C qd + phi = newton-euler at qdd = 0 */
@@ -1090,6 +1228,13 @@ int dh_forward(const dh_model *m, const double *q, const double *qd, const doubl
         return DH_DYN_NONFINITE;
     if (dhe_spd_solve(n, w->D, w->b, qdd, w->la)) return DH_DYN_SINGULAR;
     return all_finite(n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
+}
+
+int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
+               int rigid, dh_dyn *w, double *qdd)
+{
+    if (w->aba && w->n >= ABA_FROM) return dh_forward_aba(m, q, qd, tau, rigid, w, qdd);
+    return dh_forward_ldlt(m, q, qd, tau, rigid, w, qdd);
 }
 
 double dh_energy(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,

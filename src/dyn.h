@@ -102,6 +102,16 @@ void dh_inverse_lagrange(const dh_model *m, const double *q, const double *qd, c
 int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
                int rigid, dh_dyn *w, double *qdd);
 
+/* dh_forward's two paths, the same contract (the tests hold them together).
+ * _ldlt: D from dh_mass's sums and C qd + phi from newton-euler, then LDLT, O(n^3).
+ * _aba: the articulated-body algorithm in link variables, O(n), when every coordinate drives
+ *   exactly one joint (motor inertia as an armature); otherwise it is _ldlt.  its pivots take
+ *   the LDLT's definiteness test.  dh_forward picks _aba from a measured n on. */
+int dh_forward_ldlt(const dh_model *m, const double *q, const double *qd, const double *tau,
+                    int rigid, dh_dyn *w, double *qdd);
+int dh_forward_aba(const dh_model *m, const double *q, const double *qd, const double *tau,
+                   int rigid, dh_dyn *w, double *qdd);
+
 /* total energy T + V with T = 1/2 qd^T D qd (D with motor inertia unless rigid);
  * kinetic and potential may be NULL */
 double dh_energy(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,

@@ -568,6 +568,131 @@ static void t_forward_subnormal(void **st)
     }
 }
 
+/* ---- the O(n^2) C and the O(n) forward dynamics against the paths they replace ---- */
+
+/* dh_forward_aba against dh_forward_ldlt (D, newton-euler, LDLT), rigid and with drives:
+ * 1e-10 relative to max |qdd|; with a coupling that the articulated-body path cannot take
+ * (fivebar) it is the LDLT itself, bit for bit */
+static double worst_aba;
+static void aba_at(const dh_model *m, dh_dyn *w, const char *name)
+{
+    int n = m->nq;
+    double q[NMAX], qd[NMAX], tau[NMAX], a[NMAX], b[NMAX];
+    rand_q(m, q);
+    rand_v(n, 2, qd);
+    rand_v(n, 20, tau);
+    for (int rigid = 0; rigid < 2; rigid++) {
+        assert_int_equal(dh_forward_ldlt(m, q, qd, tau, rigid, w, a), DH_DYN_OK);
+        assert_int_equal(dh_forward_aba(m, q, qd, tau, rigid, w, b), DH_DYN_OK);
+        double s = maxabs(n, a);
+        for (int k = 0; k < n; k++) {
+            assert_near(b[k], a[k], 1e-10 * s, lab("%s qdd[%d] aba vs ldlt (rigid %d)", name, k, rigid));
+            if (fabs(b[k] - a[k]) / s > worst_aba) worst_aba = fabs(b[k] - a[k]) / s;
+        }
+        if (!strncmp(name, "fivebar", 7) && strcmp(name, "fivebar-decoupled"))
+            for (int k = 0; k < n; k++) assert_true(a[k] == b[k]);
+    }
+}
+static void t_aba_ldlt(void **st) { each_robot(st, 80, 20, aba_at); }
+
+/* a random serial chain of n links: revolute and prismatic, standard or modified DH, a few
+ * constant links between, bodies on most links, drives on some coordinates */
+static dh_model *random_chain(int n, int modified, int len_max, char *txt)
+{
+    int len = snprintf(txt, (size_t)len_max, "robot rnd%d\nconvention %s\nangles deg\ngravity %.3f %.3f -9.81\n",
+                       n, modified ? "modified" : "standard", urand(-2, 2), urand(-2, 2));
+    static const double alphas[5] = { 90, -90, 0, 90, 30 };
+    int nb = 0, pri[64] = { 0 }, link_of[64];
+    for (int k = 0, l = 0; k < n; l++) {
+        double d = urand(0, 0.3), a = urand(0.05, 0.5), al = alphas[(int)urand(0, 4.999)];
+        if (urand(0, 1) < 0.1) {    /* a constant link */
+            len += snprintf(txt + len, (size_t)(len_max - len), "link %.6f %.6f %g %.3f\n", d, a, al, urand(-90, 90));
+            continue;
+        }
+        pri[k] = urand(0, 1) < 0.2;
+        link_of[k] = l + 1;
+        if (pri[k]) len += snprintf(txt + len, (size_t)(len_max - len), "link %.4f + q%d %.6f %g %.3f\n", d, k + 1, a, al, urand(-90, 90));
+        else len += snprintf(txt + len, (size_t)(len_max - len), "link %.6f %.6f %g q%d\n", d, a, al, k + 1);
+        k++;
+        nb = l + 1;
+    }
+    for (int l = 1; l <= nb; l++) {
+        if (urand(0, 1) < 0.15 && l != link_of[n - 1]) continue;    /* a massless link */
+        len += snprintf(txt + len, (size_t)(len_max - len), "body %d %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n",
+                        l, urand(0.5, 5), urand(-0.05, 0.05), urand(-0.05, 0.05), urand(-0.05, 0.05),
+                        urand(0.01, 0.06), urand(0.01, 0.06), urand(0.01, 0.06), urand(-0.001, 0.001),
+                        urand(-0.001, 0.001), urand(-0.001, 0.001));
+    }
+    for (int k = 0; k < n; k++)
+        if (urand(0, 1) < 0.5)
+            len += snprintf(txt + len, (size_t)(len_max - len), "drive q%d jm %.3e g %.3f b %.3e tc %.3f %.3f\n", k + 1,
+                            urand(1e-5, 1e-3), urand(-100, 100), urand(0, 1e-3), urand(0, 0.3), urand(-0.3, 0));
+    assert_true(len < len_max);
+    dh_diag dg;
+    dh_model *m = dh_load_buffer("random chain", txt, (size_t)len, &dg);
+    if (!m) print_error("%s:%d:%d: %s\n%s", dg.file, dg.line, dg.col, dg.msg, txt);
+    assert_non_null(m);
+    assert_int_equal(m->nq, n);
+    return m;
+}
+
+/* random chains up to n = 50: the articulated-body qdd against the LDLT's (1e-10 relative)
+ * and against the qdd that dh_inverse's tau came from; the O(n^2) C against the Christoffel
+ * symbols' sum_i c_ijk qd_i (1e-12 relative to max|D| max|qd|, as on the shipped robots) */
+static void t_random_chains(void **st)
+{
+    (void)st;
+    static const int sizes[] = { 2, 3, 5, 8, 13, 21, 34, 50 };
+    enum { NB = 50, TXT = 16384 };
+    char *txt = malloc(TXT);
+    double *c = malloc(sizeof(double) * NB * NB * NB), *C = malloc(sizeof(double) * NB * NB);
+    double *D = malloc(sizeof(double) * NB * NB);
+    double q[NB], qd[NB], qdd[NB], tau[NB], a[NB], b[NB];
+    assert_true(txt && c && C && D);
+    rng_seed(16);
+    double worst_c_rel = 0, worst_q = 0;
+    for (size_t t = 0; t < 2 * sizeof sizes / sizeof sizes[0]; t++) {
+        int n = sizes[t / 2];
+        dh_model *m = random_chain(n, (int)(t & 1), TXT, txt);
+        dh_dyn *w = dh_dyn_alloc(m);
+        assert_non_null(w);
+        assert_int_equal(dh_dyn_check(m, NULL, 0), DH_DYN_OK);
+        for (int it = 0; it < 4; it++) {
+            rand_q(m, q);
+            rand_v(n, 2, qd);
+            rand_v(n, 3, qdd);
+            for (int rigid = 0; rigid < 2; rigid++) {
+                dh_inverse(m, q, qd, qdd, rigid, w, tau);
+                assert_int_equal(dh_forward_ldlt(m, q, qd, tau, rigid, w, a), DH_DYN_OK);
+                assert_int_equal(dh_forward_aba(m, q, qd, tau, rigid, w, b), DH_DYN_OK);
+                assert_int_equal(dh_forward(m, q, qd, tau, rigid, w, a), DH_DYN_OK);
+                double s = maxabs(n, a);
+                for (int k = 0; k < n; k++) {
+                    assert_near(b[k], a[k], 1e-10 * s, lab("rnd%d qdd[%d] aba vs ldlt", n, k));
+                    assert_near(b[k], qdd[k], 1e-9 * maxabs(n, qdd), lab("rnd%d qdd[%d] aba vs the state", n, k));
+                    if (fabs(b[k] - a[k]) / s > worst_q) worst_q = fabs(b[k] - a[k]) / s;
+                }
+            }
+            dh_mass(m, q, 1, w, D);
+            dh_christoffel(m, q, w, c);
+            dh_coriolis(m, q, qd, w, C);
+            double sc = maxabs(n * n, D) * maxabs(n, qd);
+            for (int k = 0; k < n; k++)
+                for (int j = 0; j < n; j++) {
+                    double ref = 0;
+                    for (int i = 0; i < n; i++) ref += c[((size_t)i * n + j) * n + k] * qd[i];
+                    assert_near(C[k * n + j], ref, 1e-12 * sc, lab("rnd%d C[%d][%d] vs sum_i c_ijk qd_i", n, k, j));
+                    if (fabs(C[k * n + j] - ref) / sc > worst_c_rel) worst_c_rel = fabs(C[k * n + j] - ref) / sc;
+                }
+        }
+        dh_dyn_free(w);
+        dh_free(m);
+    }
+    printf("# random chains n <= 50: qdd aba vs ldlt %.3g (of max|qdd|), C vs Christoffel %.3g (of max|D| max|qd|)\n",
+           worst_q, worst_c_rel);
+    free(txt); free(c); free(C); free(D);
+}
+
 /* not a test (the closed-form tests assert each entry): a TAP comment after the run */
 static void report_closed(void)
 {
@@ -589,9 +714,10 @@ int main(void)
         cmocka_unit_test(t_friction),
         cmocka_unit_test(t_energy),
         cmocka_unit_test(t_nodata),
+        cmocka_unit_test(t_random_chains),
     };
     /* the identities, one test per robot */
-    struct CMUnitTest each[6 * NROBOTS];
+    struct CMUnitTest each[7 * NROBOTS];
     int n = 0;
     test_each_robot(each, &n, "t_spd", t_spd, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_dD_and_skew", t_dD_and_skew, dyn_robots, NROBOTS);
@@ -599,8 +725,10 @@ int main(void)
     test_each_robot(each, &n, "t_inverse_forward", t_inverse_forward, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_rnea_lagrange", t_rnea_lagrange, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_gravity_exact", t_gravity_exact, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_aba_ldlt", t_aba_ldlt, dyn_robots, NROBOTS);
     int rc = cmocka_run_group_tests_name("dyn", tests, NULL, NULL);
     rc |= test_run_group("dyn per robot", each, n);
     report_closed();
+    printf("# shipped robots: qdd aba vs ldlt, worst |difference| / max|qdd|: %.3g\n", worst_aba);
     return rc;
 }

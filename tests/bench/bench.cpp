@@ -409,6 +409,11 @@ void bench_robot(const dh_model *m)
                 for (int i = 0; i < n; i++) d.add(a[i], Kv(i));
             }
             add_row(m, "qdd", t_dh, t_kdl, kdl ? d.rel() : nan);
+            // dh_forward's two paths, for the crossover (dyn.c's ABA_FROM)
+            double t_ldlt = time_ns([&](int s) { dh_forward_ldlt(m, q(s), qd(s), &tau[(size_t)s * n], 1, w, a.data()); g_sink = a[0]; });
+            add_row(m, "qdd LDLT", t_ldlt, t_kdl, nan, "O(n^3) path");
+            double t_aba = time_ns([&](int s) { dh_forward_aba(m, q(s), qd(s), &tau[(size_t)s * n], 1, w, a.data()); g_sink = a[0]; });
+            add_row(m, "qdd ABA", t_aba, t_kdl, nan, "O(n) path");
         }
         dh_dyn_free(w);
     } else {
