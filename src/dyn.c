@@ -99,6 +99,7 @@ struct dh_dyn {
     double *g, *b, *f;      /* (n) gravity, right-hand side, friction */
     double *qs, *vs, *a, *accq, *accv;  /* (n) runge-kutta stages */
     double h, sv[4];        /* revolute step 2^-10; sin h, 1 - cos h, sin 2h, 1 - cos 2h */
+    double kturn;           /* (16 sin h - 2 sin 2h) / (12 h): the stencil of a turn */
     dhe_ws *la;             /* the LDLT's storage beyond DHE_SMALL coordinates */
 };
 
@@ -297,6 +298,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->sv[1] = 2 * sin(0.5 * w->h) * sin(0.5 * w->h);
     w->sv[2] = sin(2 * w->h);
     w->sv[3] = 2 * sin(w->h) * sin(w->h);
+    w->kturn = (16 * w->sv[0] - 2 * w->sv[2]) / (12 * w->h);
     return w;
 }
 
@@ -580,18 +582,12 @@ static void sample_rot(const dh_dyn *w, int k, const double *z, double *R)
 }
 
 /* dx = the stencil of x turned about z: the samples x(angle) = x + s (z x x) + v z x (z x x)
- * at the angles +h, -h, +2h, -2h */
-static void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *dx)
+ * at the angles +h, -h, +2h, -2h; the v terms cancel in the differences, so the stencil is
+ * [8 (2 s1) - 2 s2] / (12 h) (z x x) exactly, taken so (fewer roundings than the samples) */
+static inline void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *restrict dx)
 {
-    const double s1 = w->sv[0], v1 = w->sv[1], s2 = w->sv[2], v2 = w->sv[3], d = 12 * w->h;
-    double a[3], b[3];
-    dhu_cross3(z, x, a);
-    dhu_cross3(z, a, b);
-    for (int r = 0; r < 3; r++) {
-        double p1 = x[r] + s1 * a[r] + v1 * b[r], m1 = x[r] - s1 * a[r] + v1 * b[r];
-        double p2 = x[r] + s2 * a[r] + v2 * b[r], m2 = x[r] - s2 * a[r] + v2 * b[r];
-        dx[r] = (8 * (p1 - m1) - (p2 - m2)) / d;
-    }
+    dhu_cross3(z, x, dx);
+    dx[0] *= w->kturn; dx[1] *= w->kturn; dx[2] *= w->kturn;
 }
 
 /* dD/dv_j of one chain's link-variable D for joint j (not the chain's first): added through the
@@ -703,7 +699,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             for (int l = i; l < j2; l++) {
                 const double *dF = w->dF + 6 * l;
                 double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
-                if (w->simple) U[i * n + l] = v;
+                if (w->simple) U[i * n + l] = U[l * n + i] = v;
                 else couple_pair(m, w, i, l, cf * v, U);
             }
         }
@@ -715,11 +711,18 @@ static void dmass_of(const dh_model *m, dh_dyn *w, double *dD)
 {
     int n = w->n;
     size_t nn = (size_t)n * n;
-    memset(dD, 0, sizeof(double) * nn * n);
+    if (w->simple) {
+        /* slice k has entries only where i < k or l < k (written whole by dmass_joint) */
+        for (int k = 0; k < n; k++)
+            for (int i = k; i < n; i++) memset(dD + k * nn + (size_t)i * n + k, 0, sizeof(double) * (n - k));
+    } else {
+        memset(dD, 0, sizeof(double) * nn * n);
+    }
     for (int c = 0; c < w->nchain; c++)
         /* the first joint of a chain turns all of it rigidly: its derivative is exactly 0 */
         for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, dD);
-    for (int k = 0; k < n; k++) mirror(n, dD + k * nn);
+    if (!w->simple)
+        for (int k = 0; k < n; k++) mirror(n, dD + k * nn);
 }
 
 void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *dD)
@@ -795,8 +798,9 @@ static void christoffel_of(int n, const double *dD, double *c)
     for (int i = 0; i < n; i++)
         for (int j = i; j < n; j++) {
             double *cij = c + ((size_t)i * n + j) * n;
-            for (int k = 0; k < n; k++)
-                cij[k] = 0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
+            /* dd_kj/dq_i and dd_ki/dq_j along k: rows of symmetric slices, contiguous */
+            const double *di = dD + i * nn + (size_t)j * n, *dj = dD + j * nn + (size_t)i * n;
+            for (int k = 0; k < n; k++) cij[k] = 0.5 * (di[k] + dj[k] - dD[k * nn + i * n + j]);
             if (j > i) memcpy(c + ((size_t)j * n + i) * n, cij, sizeof(double) * n);
         }
 }
