@@ -37,8 +37,10 @@
  * links that l moves, turned; d_ij for i, j >= l are unchanged (everything there turns
  * together) and are not evaluated.  entries are linear in the moved forces and inertia, so
  * the stencil is taken on those and the (linear) products with the twists come after: the same
- * value as the stencil of the entries, in fewer operations.  C is contracted with qd as the
- * entries come (dh_coriolis), so it needs no n^3 array.
+ * value as the stencil of the entries, in fewer operations.  C (dh_coriolis) takes no
+ * stencil: the same derivatives exactly, as rigid-motion cross products, summed with qd in
+ * O(n^2) (coriolis_terms).  forward dynamics from ABA_FROM coordinates: the articulated-body
+ * algorithm (aba_of), O(n).
  *
  * tau (dh_inverse_rnea): newton-euler per chain in base axes, exact; dh_inverse_lagrange keeps
  * D qdd + C qd + phi from the derivatives above, and the tests hold the two together.
@@ -691,6 +693,25 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         }
     }
     /* entries d_il, i < j, i <= l: the twist of i at P on the change of F_l */
+    if (w->simple) {
+        /* slice j, both halves: the moved momenta by component (w->cw as scratch), so the
+         * row runs over contiguous arrays */
+        double *U = dD + (size_t)j * n * n, *X = w->cw;
+        for (int l = 0; l < n; l++)
+            for (int e = 0; e < 6; e++) X[e * n + l] = w->dF[6 * l + e];
+        const double *X0 = X, *X1 = X + n, *X2 = X + 2 * n, *X3 = X + 3 * n, *X4 = X + 4 * n, *X5 = X + 5 * n;
+        for (int i = 0; i < j; i++) {
+            const double *S = w->S + 6 * i;
+            const double s0 = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4], s5 = S[5];
+            double *row = U + (size_t)i * n, *col = U + i;
+            for (int l = i; l < n; l++) {
+                double v = (s0 * X0[l] + s1 * X1[l]) + (s2 * X2[l] + s3 * X3[l]) + (s4 * X4[l] + s5 * X5[l]);
+                row[l] = v;
+                col[(size_t)l * n] = v;
+            }
+        }
+        return;
+    }
     for (int t = m->term_first[w->jlink[j]]; t < m->term_first[w->jlink[j] + 1]; t++) {
         double cf = m->term_coef[t];
         double *U = dD + (size_t)m->term_q[t] * n * n;
@@ -698,9 +719,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             const double *S = w->S + 6 * i;
             for (int l = i; l < j2; l++) {
                 const double *dF = w->dF + 6 * l;
-                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
-                if (w->simple) U[i * n + l] = U[l * n + i] = v;
-                else couple_pair(m, w, i, l, cf * v, U);
+                couple_pair(m, w, i, l, cf * (dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3)), U);
             }
         }
     }

@@ -18,7 +18,7 @@
  *            motor side, as Robotics Toolbox for Python's rne; f and Jm are left out when rigid)
  *   a drive without a gear ratio has G = 1.
  *
- * numeric derivatives (dhd_*, dh_gravity, dh_christoffel, dh_coriolis): central differences
+ * numeric derivatives (dhd_*, dh_gravity, dh_christoffel): central differences
  * with one Richardson step, i.e. the 5-point stencil
  *   f'(x) ~ [8 (f(x+h) - f(x-h)) - (f(x+2h) - f(x-2h))] / (12 h),  error -h^4 f^(5)(xi) / 30
  * taken in the variable v_l of each moving link (h = 2^-10 rad when revolute; when prismatic
@@ -76,7 +76,8 @@ void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *
 /* Christoffel symbols c (n^3): c[(i*n + j)*n + k] = c_ijk */
 void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c);
 
-/* Coriolis / centrifugal matrix C (n x n): C[k*n + j] = sum_i c_ijk qd_i */
+/* Coriolis / centrifugal matrix C (n x n): C[k*n + j] = sum_i c_ijk qd_i, computed as
+ * 1/2 (Ddot_kj + d(D qd)_k/dq_j - d(D qd)_j/dq_k) with exact derivatives, O(n^2) */
 void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C);
 
 /* joint friction f(qd) (n), zero for a model without drive data */
@@ -96,7 +97,8 @@ void dh_inverse_lagrange(const dh_model *m, const double *q, const double *qd, c
                          int rigid, dh_dyn *w, double *tau);
 
 /* forward dynamics: solves D qdd = tau - C qd - phi (- f(qd) unless rigid) by LDLT, with
- * C qd + phi from newton-euler at qdd = 0 (exact) and D from dh_mass's sums.
+ * C qd + phi from newton-euler at qdd = 0 (exact) and D from dh_mass's sums, or from a
+ * measured n on by the articulated-body algorithm (dh_forward_aba below).
  * tau may be NULL (zero). DH_DYN_SINGULAR when D is not positive definite,
  * DH_DYN_NONFINITE when the result is not finite; qdd is then unspecified. */
 int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,

@@ -26,6 +26,7 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 
 "$CF" gen "$N" 6 1 > "$tmp/q.txt"       # fk, jac, rank: q
 "$CF" gen "$N" 18 2 > "$tmp/qqq.txt"    # id: q qd qdd
+"$CF" gen "$N" 12 4 > "$tmp/qq.txt"     # dyn: q qd
 
 # best_of REPS INPUT CMD...: prints "seconds peak_kb cpu_seconds" of the fastest run
 best_of() {
@@ -67,6 +68,10 @@ done
 if "$DHSOLVE" --help 2>/dev/null | grep -q '^  id '; then
     set -- $(best_of "$REPS" "$tmp/qqq.txt" "$DHSOLVE" id "$ROBOT")
     row "dhsolve id (18 numbers a record)" "$1" "$2" "$3" "$bytes18"
+fi
+if "$DHSOLVE" --help 2>/dev/null | grep -q '^  dyn '; then
+    set -- $(best_of "$REPS" "$tmp/qq.txt" "$DHSOLVE" dyn "$ROBOT")
+    row "dhsolve dyn (12 numbers a record: D C g)" "$1" "$2" "$3" "$(wc -c < "$tmp/qq.txt")"
 fi
 
 # the two fk outputs agree (the C filter prints %.17g, dhsolve the shortest round trip)
