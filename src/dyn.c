@@ -810,7 +810,7 @@ void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
     }
 }
 
-static void christoffel_of(int n, const double *dD, double *c)
+static void christoffel_of(int n, int simple, const double *dD, double *c)
 {
     size_t nn = (size_t)n * n;
     /* c_ijk = c_jik (the slices of dD are exactly symmetric): half of them, then copied */
@@ -819,7 +819,22 @@ static void christoffel_of(int n, const double *dD, double *c)
             double *cij = c + ((size_t)i * n + j) * n;
             /* dd_kj/dq_i and dd_ki/dq_j along k: rows of symmetric slices, contiguous */
             const double *di = dD + i * nn + (size_t)j * n, *dj = dD + j * nn + (size_t)i * n;
-            for (int k = 0; k < n; k++) cij[k] = 0.5 * (di[k] + dj[k] - dD[k * nn + i * n + j]);
+            const double *dk = dD + (size_t)i * n + j;
+            if (!simple) {
+                for (int k = 0; k < n; k++) cij[k] = 0.5 * (di[k] + dj[k] - dk[k * nn]);
+            } else {
+                /* a simple chain's dd_ab/dq_k is an exact +0 where a, b >= k (dmass_of): the
+                 * same sums without reading those (dk strided is the costly read) */
+                int k = 0;
+                for (; k < i; k++) cij[k] = 0.5 * (di[k] + dj[k] - 0.0);
+                if (i < j) {
+                    cij[k] = 0.5 * (0.0 + dj[k] - 0.0);
+                    for (k++; k < n; k++) cij[k] = 0.5 * (0.0 + dj[k] - dk[k * nn]);
+                } else {
+                    cij[k] = 0.5 * (0.0 + 0.0 - 0.0);
+                    for (k++; k < n; k++) cij[k] = 0.5 * (0.0 + 0.0 - dk[k * nn]);
+                }
+            }
             if (j > i) memcpy(c + ((size_t)j * n + i) * n, cij, sizeof(double) * n);
         }
 }
@@ -827,7 +842,7 @@ static void christoffel_of(int n, const double *dD, double *c)
 void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
 {
     dhd_mass(m, q, 1, w, w->dD);
-    christoffel_of(w->n, w->dD, c);
+    christoffel_of(w->n, w->simple, w->dD, c);
 }
 
 /* ---- C in O(n^2): spatial algebra about the chain's point O ----

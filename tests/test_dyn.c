@@ -638,7 +638,8 @@ static dh_model *random_chain(int n, int modified, int len_max, char *txt)
 
 /* random chains up to n = 50: the articulated-body qdd against the LDLT's (1e-10 relative)
  * and against the qdd that dh_inverse's tau came from; the O(n^2) C against the Christoffel
- * symbols' sum_i c_ijk qd_i (1e-12 relative to max|D| max|qd|, as on the shipped robots) */
+ * symbols' sum_i c_ijk qd_i (1e-12 relative to max|D| max|qd|, as on the shipped robots);
+ * the symbols bit for bit the plain sums of dhd_mass's derivatives */
 static void t_random_chains(void **st)
 {
     (void)st;
@@ -646,9 +647,9 @@ static void t_random_chains(void **st)
     enum { NB = 50, TXT = 16384 };
     char *txt = malloc(TXT);
     double *c = malloc(sizeof(double) * NB * NB * NB), *C = malloc(sizeof(double) * NB * NB);
-    double *D = malloc(sizeof(double) * NB * NB);
+    double *D = malloc(sizeof(double) * NB * NB), *dD = malloc(sizeof(double) * NB * NB * NB);
     double q[NB], qd[NB], qdd[NB], tau[NB], a[NB], b[NB];
-    assert_true(txt && c && C && D);
+    assert_true(txt && c && C && D && dD);
     rng_seed(16);
     double worst_c_rel = 0, worst_q = 0;
     for (size_t t = 0; t < 2 * sizeof sizes / sizeof sizes[0]; t++) {
@@ -675,6 +676,16 @@ static void t_random_chains(void **st)
             }
             dh_mass(m, q, 1, w, D);
             dh_christoffel(m, q, w, c);
+            /* the symbols skip the structural zeros of dD: the same bits as the plain sums */
+            size_t nn = (size_t)n * n;
+            dhd_mass(m, q, 1, w, dD);
+            for (int i = 0; i < n; i++)
+                for (int j = 0; j < n; j++)
+                    for (int k = 0; k < n; k++) {
+                        double v = 0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
+                        if (memcmp(&v, &c[(i * n + j) * n + k], sizeof v))
+                            fail_msg("rnd%d c[%d][%d][%d] = %a, the sum %a", n, i, j, k, c[(i * n + j) * n + k], v);
+                    }
             dh_coriolis(m, q, qd, w, C);
             double sc = maxabs(n * n, D) * maxabs(n, qd);
             for (int k = 0; k < n; k++)
@@ -690,7 +701,7 @@ static void t_random_chains(void **st)
     }
     printf("# random chains n <= 50: qdd aba vs ldlt %.3g (of max|qdd|), C vs Christoffel %.3g (of max|D| max|qd|)\n",
            worst_q, worst_c_rel);
-    free(txt); free(c); free(C); free(D);
+    free(txt); free(c); free(C); free(D); free(dD);
 }
 
 /* not a test (the closed-form tests assert each entry): a TAP comment after the run */
