@@ -752,11 +752,10 @@ void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *
     dmass_of(m, w, dD);
 }
 
-void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
+/* phi at the frames of link_data + composites (with or without inertia: the same bits) */
+static void gravity_of(const dh_model *m, dh_dyn *w, double *g)
 {
     const double *gv = m->gravity;
-    link_data(m, q, w, 0);
-    composites(m, w, 0);
     /* V moved with v_j: -g . (h_j turned about joint j's axis), the rest of V is constant */
     for (int j = 0; j < w->nj; j++) {
         const double *z = w->jz + 3 * j, *hO = w->ch + 3 * j;
@@ -788,6 +787,13 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
     }
     memset(g, 0, sizeof(double) * w->n);
     couple_vec(m, w, w->tv, g);
+}
+
+void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
+{
+    link_data(m, q, w, 0);
+    composites(m, w, 0);
+    gravity_of(m, w, g);
 }
 
 void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
@@ -969,11 +975,10 @@ static void couple_full(const dh_model *m, const dh_dyn *w, int i, int l, double
  * P_ij = sum_l dd_il/dv_j vd_l, then M^T . M; coriolis_terms gives Ddot and P exactly in
  * O(n^2), no n^3 array and no stencil (dh_christoffel keeps the numeric path, and the tests
  * hold the two together). */
-void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+/* C at the frames of link_data + composites with inertia */
+static void coriolis_of(const dh_model *m, dh_dyn *w, const double *qd, double *C)
 {
     int n = w->n, nj = w->nj;
-    link_data(m, q, w, 1);
-    composites(m, w, 1);
     link_rates(m, w, qd, w->vd);
     double *Dd = w->Dd, *Pv = w->Pv;
     if (w->nchain > 1) {    /* entries across chains stay 0 */
@@ -996,6 +1001,25 @@ void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w
                 double d = i <= l ? Dd[i * nj + l] : Dd[l * nj + i];
                 couple_full(m, w, i, l, 0.5 * (d + Pv[i * nj + l] - Pv[l * nj + i]), C);
             }
+}
+
+void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+{
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    coriolis_of(m, w, qd, C);
+}
+
+int dh_dyn_terms(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,
+                 double *D, double *C, double *g)
+{
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    mass_of(m, w, rigid, D);
+    if (!all_finite(w->n, q) || !all_finite(w->n * w->n, D)) return DH_DYN_NONFINITE;
+    coriolis_of(m, w, qd, C);
+    gravity_of(m, w, g);
+    return DH_DYN_OK;
 }
 
 void dh_friction(const dh_model *m, const double *qd, double *f)

@@ -80,6 +80,11 @@ void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c);
  * 1/2 (Ddot_kj + d(D qd)_k/dq_j - d(D qd)_j/dq_k) with exact derivatives, O(n^2) */
 void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C);
 
+/* D, C and phi at one (q, qd) from one pass over the frames: bit for bit dh_mass (its
+ * return value; C and g are then unspecified on failure), dh_coriolis and dh_gravity */
+int dh_dyn_terms(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,
+                 double *D, double *C, double *g);
+
 /* joint friction f(qd) (n), zero for a model without drive data */
 void dh_friction(const dh_model *m, const double *qd, double *f);
 

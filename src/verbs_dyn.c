@@ -74,9 +74,7 @@ static int eval_dyn(ctx *c, const double *rec, dh_item *it)
     dyn_ws *d = c->dyn;
     int n = m->nq, k = 0, st;
     const double *q = rec, *qd = rec + n;
-    if ((st = dh_mass(m, q, c->o->rigid, d->w, d->D))) return fail(c, st);
-    dh_coriolis(m, q, qd, d->w, d->C);
-    dh_gravity(m, q, d->w, d->g);
+    if ((st = dh_dyn_terms(m, q, qd, c->o->rigid, d->w, d->D, d->C, d->g))) return fail(c, st);
     it[k++] = (dh_item){ .key = "D", .kind = DH_ITEM_MATRIX, .rows = n, .cols = n, .v = d->D };
     it[k++] = (dh_item){ .key = "C", .kind = DH_ITEM_MATRIX, .rows = n, .cols = n, .v = d->C };
     it[k++] = (dh_item){ .key = "g", .kind = DH_ITEM_VECTOR, .cols = n, .v = d->g };

@@ -595,6 +595,37 @@ static void aba_at(const dh_model *m, dh_dyn *w, const char *name)
 }
 static void t_aba_ldlt(void **st) { each_robot(st, 80, 20, aba_at); }
 
+/* dh_dyn_terms (dyn's one pass) gives the bits of dh_mass, dh_coriolis and dh_gravity */
+static void terms_match(const dh_model *m, dh_dyn *w, const double *q, const double *qd, const char *name)
+{
+    enum { NB = 50 };
+    int n = m->nq;
+    static double D1[NB * NB], C1[NB * NB], g1[NB], D2[NB * NB], C2[NB * NB], g2[NB];
+    char what[160];
+    snprintf(what, sizeof what, "%s", name);
+    for (int rigid = 0; rigid < 2; rigid++) {
+        assert_int_equal(dh_mass(m, q, rigid, w, D1), DH_DYN_OK);
+        dh_coriolis(m, q, qd, w, C1);
+        dh_gravity(m, q, w, g1);
+        assert_int_equal(dh_dyn_terms(m, q, qd, rigid, w, D2, C2, g2), DH_DYN_OK);
+        if (memcmp(D1, D2, sizeof(double) * n * n) || memcmp(C1, C2, sizeof(double) * n * n) ||
+            memcmp(g1, g2, sizeof(double) * n))
+            fail_msg("%s: dh_dyn_terms differs from dh_mass, dh_coriolis, dh_gravity (rigid %d)", what, rigid);
+    }
+    double qn[NB];
+    memcpy(qn, q, sizeof(double) * n);
+    qn[0] = NAN;
+    assert_int_equal(dh_dyn_terms(m, qn, qd, 1, w, D2, C2, g2), DH_DYN_NONFINITE);
+}
+static void terms_at(const dh_model *m, dh_dyn *w, const char *name)
+{
+    double q[NMAX], qd[NMAX];
+    rand_q(m, q);
+    rand_v(m->nq, 2, qd);
+    terms_match(m, w, q, qd, name);
+}
+static void t_dyn_terms(void **st) { each_robot(st, 90, 5, terms_at); }
+
 /* a random serial chain of n links: revolute and prismatic, standard or modified DH, a few
  * constant links between, bodies on most links, drives on some coordinates */
 static dh_model *random_chain(int n, int modified, int len_max, char *txt)
@@ -687,6 +718,7 @@ static void t_random_chains(void **st)
                             fail_msg("rnd%d c[%d][%d][%d] = %a, the sum %a", n, i, j, k, c[(i * n + j) * n + k], v);
                     }
             dh_coriolis(m, q, qd, w, C);
+            terms_match(m, w, q, qd, lab("rnd%d", n));
             double sc = maxabs(n * n, D) * maxabs(n, qd);
             for (int k = 0; k < n; k++)
                 for (int j = 0; j < n; j++) {
@@ -728,7 +760,7 @@ int main(void)
         cmocka_unit_test(t_random_chains),
     };
     /* the identities, one test per robot */
-    struct CMUnitTest each[7 * NROBOTS];
+    struct CMUnitTest each[8 * NROBOTS];
     int n = 0;
     test_each_robot(each, &n, "t_spd", t_spd, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_dD_and_skew", t_dD_and_skew, dyn_robots, NROBOTS);
@@ -737,6 +769,7 @@ int main(void)
     test_each_robot(each, &n, "t_rnea_lagrange", t_rnea_lagrange, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_gravity_exact", t_gravity_exact, dyn_robots, NROBOTS);
     test_each_robot(each, &n, "t_aba_ldlt", t_aba_ldlt, dyn_robots, NROBOTS);
+    test_each_robot(each, &n, "t_dyn_terms", t_dyn_terms, dyn_robots, NROBOTS);
     int rc = cmocka_run_group_tests_name("dyn", tests, NULL, NULL);
     rc |= test_run_group("dyn per robot", each, n);
     report_closed();
