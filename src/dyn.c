@@ -101,7 +101,6 @@ struct dh_dyn {
     double *g, *b, *f;      /* (n) gravity, right-hand side, friction */
     double *qs, *vs, *a, *accq, *accv;  /* (n) runge-kutta stages */
     double h, sv[4];        /* revolute step 2^-10; sin h, 1 - cos h, sin 2h, 1 - cos 2h */
-    double kturn;           /* (16 sin h - 2 sin 2h) / (12 h): the stencil of a turn */
     dhe_ws *la;             /* the LDLT's storage beyond DHE_SMALL coordinates */
 };
 
@@ -300,7 +299,6 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->sv[1] = 2 * sin(0.5 * w->h) * sin(0.5 * w->h);
     w->sv[2] = sin(2 * w->h);
     w->sv[3] = 2 * sin(w->h) * sin(w->h);
-    w->kturn = (16 * w->sv[0] - 2 * w->sv[2]) / (12 * w->h);
     return w;
 }
 
@@ -584,12 +582,19 @@ static void sample_rot(const dh_dyn *w, int k, const double *z, double *R)
 }
 
 /* dx = the stencil of x turned about z: the samples x(angle) = x + s (z x x) + v z x (z x x)
- * at the angles +h, -h, +2h, -2h; the v terms cancel in the differences, so the stencil is
- * [8 (2 s1) - 2 s2] / (12 h) (z x x) exactly, taken so (fewer roundings than the samples) */
+ * at the angles +h, -h, +2h, -2h (taken as samples, not as the closed form: the roundings
+ * of the samples cancel where the symbols are exactly 0) */
 static inline void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *restrict dx)
 {
-    dhu_cross3(z, x, dx);
-    dx[0] *= w->kturn; dx[1] *= w->kturn; dx[2] *= w->kturn;
+    const double s1 = w->sv[0], v1 = w->sv[1], s2 = w->sv[2], v2 = w->sv[3], d = 12 * w->h;
+    double a[3], b[3];
+    dhu_cross3(z, x, a);
+    dhu_cross3(z, a, b);
+    for (int r = 0; r < 3; r++) {
+        double p1 = x[r] + s1 * a[r] + v1 * b[r], m1 = x[r] - s1 * a[r] + v1 * b[r];
+        double p2 = x[r] + s2 * a[r] + v2 * b[r], m2 = x[r] - s2 * a[r] + v2 * b[r];
+        dx[r] = (8 * (p1 - m1) - (p2 - m2)) / d;
+    }
 }
 
 /* dD/dv_j of one chain's link-variable D for joint j (not the chain's first): added through the
@@ -705,7 +710,8 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             const double s0 = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4], s5 = S[5];
             double *row = U + (size_t)i * n, *col = U + i;
             for (int l = i; l < n; l++) {
-                double v = (s0 * X0[l] + s1 * X1[l]) + (s2 * X2[l] + s3 * X3[l]) + (s4 * X4[l] + s5 * X5[l]);
+                /* grouped as dhu_dot3 + dhu_dot3 below: the same bits on both paths */
+                double v = (s0 * X0[l] + s1 * X1[l] + s2 * X2[l]) + (s3 * X3[l] + s4 * X4[l] + s5 * X5[l]);
                 row[l] = v;
                 col[(size_t)l * n] = v;
             }
