@@ -37,12 +37,15 @@
  * links that l moves, turned; d_ij for i, j >= l are unchanged (everything there turns
  * together) and are not evaluated.  entries are linear in the moved forces and inertia, so
  * the stencil is taken on those and the (linear) products with the twists come after: the same
- * value as the stencil of the entries, in fewer operations.  C is contracted with qd as the
- * entries come (dh_coriolis), so it needs no n^3 array.
+ * value as the stencil of the entries, in fewer operations.  C (dh_coriolis) takes no
+ * stencil: the same derivatives exactly, as rigid-motion cross products, summed with qd in
+ * O(n^2) (coriolis_terms).  forward dynamics from ABA_FROM coordinates: the articulated-body
+ * algorithm (aba_of), O(n).
  *
  * tau (dh_inverse_rnea): newton-euler per chain in base axes, exact; dh_inverse_lagrange keeps
  * D qdd + C qd + phi from the derivatives above, and the tests hold the two together.
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,6 +55,14 @@
 #include "kin.h"
 #include "la.h"
 #include "vec.h"
+
+/* doubles per joint in dh_coriolis's sums: F, V, T, A, X (6 each), dh (3), dJ (6) */
+enum { CW = 39 };
+/* doubles per joint in the articulated-body pass: IA 36, U, pA, c, V, A 6 each, u, d, vdd */
+enum { AB = 69 };
+/* dh_forward takes the articulated-body path from this many coordinates: make bench, quick,
+ * LDLT / ABA ns: n = 6 700 / 750, 7 875 / 884, 12 1650 / 1520, 50 14400 / 6400 */
+enum { ABA_FROM = 8 };
 
 struct dh_dyn {
     int n, nlink, nchain, nj;
@@ -80,6 +91,9 @@ struct dh_dyn {
     double *S;              /* (nj x 6) twists of the earlier joints at the perturbed point */
     double *dF;             /* (nj x 6) stencil of the moved momenta */
     double *Dd, *Pv;        /* (nj x nj) link variables: Ddot, P_ij = sum_l dd_il/dv_j vd_l */
+    double *cw;             /* (nj x CW) per-joint sums of dh_coriolis's O(n^2) path */
+    double *ab;             /* (nj x AB) articulated-body data of dh_forward_aba */
+    int aba;                /* every coordinate drives one joint, alone: qdd by dh_forward_aba */
     double *J;              /* (6 x n) point Jacobian */
     /* generalized coordinates */
     double *dD;             /* (n x n x n) derivative of D */
@@ -201,7 +215,7 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->jlink = calloc(2 * (size_t)nj + nc + 1 + L + 1, sizeof(int));
     w->jpri = calloc((size_t)nj + L + 1, 1);
     /* one block for the doubles */
-    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + 43 * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
+    size_t nd = 15 * (size_t)L + 3 * (size_t)nc + (43 + CW + AB) * (size_t)nj + 2 * (size_t)nj * nj + nn * n + 2 * nn + 14 * (size_t)n;
     w->lc = calloc(nd ? nd : 1, sizeof(double));
     w->la = dhe_ws_alloc(n, DHE_SPD);
     if (!w->kin || !w->jlink || !w->jpri || !w->lc || !w->la) {
@@ -233,6 +247,8 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     w->J = p; p += 6 * (size_t)n;
     w->Dd = p; p += (size_t)nj * nj;
     w->Pv = p; p += (size_t)nj * nj;
+    w->cw = p; p += CW * (size_t)nj;
+    w->ab = p; p += AB * (size_t)nj;
     w->dD = p; p += nn * n;
     w->D = p; p += nn;
     w->C = p; p += nn;
@@ -268,6 +284,15 @@ dh_dyn *dh_dyn_alloc(const dh_model *m)
     for (int i = 0; i < nj && w->simple; i++) {
         int l = w->jlink[i], t = m->term_first[l];
         w->simple = m->term_first[l + 1] == t + 1 && m->term_q[t] == i && m->term_coef[t] == 1;
+    }
+    /* the articulated-body algorithm runs in link variables: each joint one term, each
+     * coordinate in exactly one joint (a permutation with scale), so D_q = M^T D_v M is
+     * as sparse as D_v and the motor inertia stays on the diagonal */
+    w->aba = nj == n;
+    for (int i = 0; i < nj && w->aba; i++) {
+        int l = w->jlink[i], t = m->term_first[l];
+        w->aba = m->term_first[l + 1] == t + 1 && m->term_coef[t] != 0;
+        for (int i2 = 0; i2 < i && w->aba; i2++) w->aba = m->term_q[m->term_first[w->jlink[i2]]] != m->term_q[t];
     }
     w->h = ldexp(1.0, -10);
     w->sv[0] = sin(w->h);
@@ -557,8 +582,9 @@ static void sample_rot(const dh_dyn *w, int k, const double *z, double *R)
 }
 
 /* dx = the stencil of x turned about z: the samples x(angle) = x + s (z x x) + v z x (z x x)
- * at the angles +h, -h, +2h, -2h */
-static void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *dx)
+ * at the angles +h, -h, +2h, -2h (taken as samples, not as the closed form: the roundings
+ * of the samples cancel where the symbols are exactly 0) */
+static inline void stencil_turn(const dh_dyn *w, const double *z, const double *x, double *restrict dx)
 {
     const double s1 = w->sv[0], v1 = w->sv[1], s2 = w->sv[2], v2 = w->sv[3], d = 12 * w->h;
     double a[3], b[3];
@@ -572,9 +598,7 @@ static void stencil_turn(const dh_dyn *w, const double *z, const double *x, doub
 }
 
 /* dD/dv_j of one chain's link-variable D for joint j (not the chain's first): added through the
- * coupling into dD (n x n x n, upper triangles), or, when dD is NULL, contracted with the
- * link-variable rates w->vd into w->Dd (upper triangle) and w->Pv.  needs link_data and
- * composites. */
+ * coupling into dD (n x n x n, upper triangles).  needs link_data and composites. */
 static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
 {
     int n = w->n, j1 = w->jfirst[c], j2 = w->jfirst[c + 1];
@@ -674,19 +698,22 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
         }
     }
     /* entries d_il, i < j, i <= l: the twist of i at P on the change of F_l */
-    if (!dD) {
-        /* Ddot += vd_j dD/dv_j;  P[.][j] = dD/dv_j vd (both halves of the symmetric slice) */
-        int nj = w->nj;
-        const double *vd = w->vd;
-        double vj = vd[j], *Dd = w->Dd, *Pv = w->Pv;
-        for (int i = j1; i < j; i++) {
+    if (w->simple) {
+        /* slice j, both halves: the moved momenta by component (w->cw as scratch), so the
+         * row runs over contiguous arrays */
+        double *U = dD + (size_t)j * n * n, *X = w->cw;
+        for (int l = 0; l < n; l++)
+            for (int e = 0; e < 6; e++) X[e * n + l] = w->dF[6 * l + e];
+        const double *X0 = X, *X1 = X + n, *X2 = X + 2 * n, *X3 = X + 3 * n, *X4 = X + 4 * n, *X5 = X + 5 * n;
+        for (int i = 0; i < j; i++) {
             const double *S = w->S + 6 * i;
-            for (int l = i; l < j2; l++) {
-                const double *dF = w->dF + 6 * l;
-                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
-                Dd[i * nj + l] += vj * v;
-                Pv[i * nj + j] += v * vd[l];
-                if (l != i) Pv[l * nj + j] += v * vd[i];
+            const double s0 = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4], s5 = S[5];
+            double *row = U + (size_t)i * n, *col = U + i;
+            for (int l = i; l < n; l++) {
+                /* grouped as dhu_dot3 + dhu_dot3 below: the same bits on both paths */
+                double v = (s0 * X0[l] + s1 * X1[l] + s2 * X2[l]) + (s3 * X3[l] + s4 * X4[l] + s5 * X5[l]);
+                row[l] = v;
+                col[(size_t)l * n] = v;
             }
         }
         return;
@@ -698,9 +725,7 @@ static void dmass_joint(const dh_model *m, dh_dyn *w, int c, int j, double *dD)
             const double *S = w->S + 6 * i;
             for (int l = i; l < j2; l++) {
                 const double *dF = w->dF + 6 * l;
-                double v = dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3);
-                if (w->simple) U[i * n + l] = v;
-                else couple_pair(m, w, i, l, cf * v, U);
+                couple_pair(m, w, i, l, cf * (dhu_dot3(S, dF) + dhu_dot3(S + 3, dF + 3)), U);
             }
         }
     }
@@ -711,11 +736,18 @@ static void dmass_of(const dh_model *m, dh_dyn *w, double *dD)
 {
     int n = w->n;
     size_t nn = (size_t)n * n;
-    memset(dD, 0, sizeof(double) * nn * n);
+    if (w->simple) {
+        /* slice k has entries only where i < k or l < k (written whole by dmass_joint) */
+        for (int k = 0; k < n; k++)
+            for (int i = k; i < n; i++) memset(dD + k * nn + (size_t)i * n + k, 0, sizeof(double) * (n - k));
+    } else {
+        memset(dD, 0, sizeof(double) * nn * n);
+    }
     for (int c = 0; c < w->nchain; c++)
         /* the first joint of a chain turns all of it rigidly: its derivative is exactly 0 */
         for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, dD);
-    for (int k = 0; k < n; k++) mirror(n, dD + k * nn);
+    if (!w->simple)
+        for (int k = 0; k < n; k++) mirror(n, dD + k * nn);
 }
 
 void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *dD)
@@ -726,11 +758,10 @@ void dhd_mass(const dh_model *m, const double *q, int rigid, dh_dyn *w, double *
     dmass_of(m, w, dD);
 }
 
-void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
+/* phi at the frames of link_data + composites (with or without inertia: the same bits) */
+static void gravity_of(const dh_model *m, dh_dyn *w, double *g)
 {
     const double *gv = m->gravity;
-    link_data(m, q, w, 0);
-    composites(m, w, 0);
     /* V moved with v_j: -g . (h_j turned about joint j's axis), the rest of V is constant */
     for (int j = 0; j < w->nj; j++) {
         const double *z = w->jz + 3 * j, *hO = w->ch + 3 * j;
@@ -764,6 +795,13 @@ void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
     couple_vec(m, w, w->tv, g);
 }
 
+void dh_gravity(const dh_model *m, const double *q, dh_dyn *w, double *g)
+{
+    link_data(m, q, w, 0);
+    composites(m, w, 0);
+    gravity_of(m, w, g);
+}
+
 void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
 {
     int n = w->n;
@@ -784,15 +822,31 @@ void dh_gravity_exact(const dh_model *m, const double *q, dh_dyn *w, double *g)
     }
 }
 
-static void christoffel_of(int n, const double *dD, double *c)
+static void christoffel_of(int n, int simple, const double *dD, double *c)
 {
     size_t nn = (size_t)n * n;
     /* c_ijk = c_jik (the slices of dD are exactly symmetric): half of them, then copied */
     for (int i = 0; i < n; i++)
         for (int j = i; j < n; j++) {
             double *cij = c + ((size_t)i * n + j) * n;
-            for (int k = 0; k < n; k++)
-                cij[k] = 0.5 * (dD[i * nn + k * n + j] + dD[j * nn + k * n + i] - dD[k * nn + i * n + j]);
+            /* dd_kj/dq_i and dd_ki/dq_j along k: rows of symmetric slices, contiguous */
+            const double *di = dD + i * nn + (size_t)j * n, *dj = dD + j * nn + (size_t)i * n;
+            const double *dk = dD + (size_t)i * n + j;
+            if (!simple) {
+                for (int k = 0; k < n; k++) cij[k] = 0.5 * (di[k] + dj[k] - dk[k * nn]);
+            } else {
+                /* a simple chain's dd_ab/dq_k is an exact +0 where a, b >= k (dmass_of): the
+                 * same sums without reading those (dk strided is the costly read) */
+                int k = 0;
+                for (; k < i; k++) cij[k] = 0.5 * (di[k] + dj[k] - 0.0);
+                if (i < j) {
+                    cij[k] = 0.5 * (0.0 + dj[k] - 0.0);
+                    for (k++; k < n; k++) cij[k] = 0.5 * (0.0 + dj[k] - dk[k * nn]);
+                } else {
+                    cij[k] = 0.5 * (0.0 + 0.0 - 0.0);
+                    for (k++; k < n; k++) cij[k] = 0.5 * (0.0 + 0.0 - dk[k * nn]);
+                }
+            }
             if (j > i) memcpy(c + ((size_t)j * n + i) * n, cij, sizeof(double) * n);
         }
 }
@@ -800,7 +854,115 @@ static void christoffel_of(int n, const double *dD, double *c)
 void dh_christoffel(const dh_model *m, const double *q, dh_dyn *w, double *c)
 {
     dhd_mass(m, q, 1, w, w->dD);
-    christoffel_of(w->n, w->dD, c);
+    christoffel_of(w->n, w->simple, w->dD, c);
+}
+
+/* ---- C in O(n^2): spatial algebra about the chain's point O ----
+ * twists s = (w, v) (angular, velocity of O), wrenches F = (n, f) (moment about O, force),
+ * s . F = w.n + v.f.  motion cross a x b = (wa x wb, wa x vb + va x wb), force cross
+ * a x* F = (wa x n + va x f, wa x f), and s . (a x* F) = -(a x s) . F. */
+
+static inline double pair6(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
+}
+
+/* r = a x b (motion) */
+static inline void mcross(const double *a, const double *b, double *restrict r)
+{
+    dhu_cross3(a, b, r);
+    dhu_cross3(a, b + 3, r + 3);
+    dhu_cross3_add(a + 3, b, r + 3);
+}
+
+/* r += a x* F (force) */
+static inline void fcross_add(const double *a, const double *F, double *restrict r)
+{
+    dhu_cross3_add(a, F, r);
+    dhu_cross3_add(a + 3, F + 3, r);
+    dhu_cross3_add(a, F + 3, r + 3);
+}
+
+/* r += the momentum of twist s for a massless inertia (first moment h, J about O):
+ * (J w + h x v, -h x w); the derivative of an inertia under a rigid motion has no mass */
+static inline void dinertia_add(const double *h, const double *J, const double *s, double *restrict r)
+{
+    double Jw[3];
+    symv(J, s, Jw);
+    r[0] += Jw[0]; r[1] += Jw[1]; r[2] += Jw[2];
+    dhu_cross3_add(h, s + 3, r);
+    dhu_cross3_add(s, h, r + 3);
+}
+
+/* Ddot (upper triangle) and P of chain c in link variables, exactly, in O(n^2):
+ *   d_il = S_i . F_l (i <= l), and a turn (slide) of joint j moves the links j.. rigidly with
+ *   the twist S_j:  dS_i = S_j x S_i, dF_l = S_j x* F_l (i, l >= j), while for l < j only the
+ *   composite inertia I_j in F_l changes: dF_l = dI_j S_l, dI_j = S_j x* I_j - I_j S_j x
+ *   (massless: dh = w x h + M v, dJ = [w]J - J[w] + 2 (h.v) 1 - v h^T - h v^T).  with
+ *   V_j = sum_(l<j) vd_l S_l, T_j = V_j x S_j, Phi_j = sum_(l>=j) vd_l F_l, Q_l = sum_(j>l) vd_j dI_j:
+ *     P_kj  = S_k . (S_j x* Phi_j + dI_j V_j)  (k < j),   T_j . F_k  (k >= j)
+ *     Ddot_il = S_i . ((V_l + vd_l S_l) x* F_l + Q_l S_l) + T_i . F_l  (i <= l)
+ *   the sums make each entry O(1).  needs link_data, composites, link_rates into w->vd. */
+static void coriolis_terms(dh_dyn *w, int c)
+{
+    int j1 = w->jfirst[c], j2 = w->jfirst[c + 1], nj = w->nj;
+    const double *vd = w->vd;
+    double *Dd = w->Dd, *Pv = w->Pv;
+    /* per joint: F 0, V 6, T 12, A 18, X 24, dh 30, dJ 33 */
+    double acc[6] = { 0, 0, 0, 0, 0, 0 };
+    for (int j = j1; j < j2; j++) {
+        double *cw = w->cw + CW * j, *F = cw, *V = cw + 6, *T = cw + 12, *dh = cw + 30, *dJ = cw + 33;
+        const double *S = w->tw + 6 * j, *h = w->ch + 3 * j, *J = w->cJ + 6 * j, M = w->cm[j];
+        memcpy(F, w->Fn + 3 * j, 3 * sizeof(double));
+        memcpy(F + 3, w->Ff + 3 * j, 3 * sizeof(double));
+        memcpy(V, acc, sizeof acc);
+        mcross(V, S, T);
+        for (int e = 0; e < 6; e++) acc[e] += vd[j] * S[e];
+        /* dh = w x h + M v;  dJ = W + W^T with W = [w] J, + 2 (h.v) 1 - (v h^T + h v^T) */
+        dhu_cross3(S, h, dh);
+        for (int e = 0; e < 3; e++) dh[e] += M * S[3 + e];
+        double Jf[9] = { J[0], J[3], J[4], J[3], J[1], J[5], J[4], J[5], J[2] }, W[9];
+        for (int col = 0; col < 3; col++) {
+            double Jc[3] = { Jf[col], Jf[3 + col], Jf[6 + col] }, Wc[3];
+            dhu_cross3(S, Jc, Wc);
+            W[col] = Wc[0]; W[3 + col] = Wc[1]; W[6 + col] = Wc[2];
+        }
+        const double *v = S + 3, hv2 = 2 * dhu_dot3(h, v);
+        dJ[0] = 2 * W[0] + hv2 - 2 * v[0] * h[0];
+        dJ[1] = 2 * W[4] + hv2 - 2 * v[1] * h[1];
+        dJ[2] = 2 * W[8] + hv2 - 2 * v[2] * h[2];
+        dJ[3] = W[1] + W[3] - (v[0] * h[1] + h[0] * v[1]);
+        dJ[4] = W[2] + W[6] - (v[0] * h[2] + h[0] * v[2]);
+        dJ[5] = W[5] + W[7] - (v[1] * h[2] + h[1] * v[2]);
+    }
+    /* backwards: Phi (into X, then X proper), Q, A */
+    double phi[6] = { 0, 0, 0, 0, 0, 0 }, Qh[3] = { 0, 0, 0 }, QJ[6] = { 0, 0, 0, 0, 0, 0 };
+    for (int l = j2 - 1; l >= j1; l--) {
+        double *cw = w->cw + CW * l, *F = cw, *V = cw + 6, *A = cw + 18, *X = cw + 24;
+        const double *S = w->tw + 6 * l, *dh = cw + 30, *dJ = cw + 33;
+        double Vl[6];
+        for (int e = 0; e < 6; e++) {
+            phi[e] += vd[l] * F[e];
+            Vl[e] = V[e] + vd[l] * S[e];
+            A[e] = X[e] = 0;
+        }
+        fcross_add(Vl, F, A);
+        dinertia_add(Qh, QJ, S, A);
+        fcross_add(S, phi, X);
+        dinertia_add(dh, dJ, V, X);
+        for (int e = 0; e < 3; e++) Qh[e] += vd[l] * dh[e];
+        for (int e = 0; e < 6; e++) QJ[e] += vd[l] * dJ[e];
+    }
+    for (int k = j1; k < j2; k++) {
+        const double *ck = w->cw + CW * k, *S = w->tw + 6 * k, *F = ck, *T = ck + 12;
+        double *P = Pv + k * nj, *Dr = Dd + k * nj;
+        for (int j = j1; j <= k; j++) P[j] = pair6(w->cw + CW * j + 12, F);
+        for (int j = k + 1; j < j2; j++) P[j] = pair6(S, w->cw + CW * j + 24);
+        for (int l = k; l < j2; l++) {
+            const double *cl = w->cw + CW * l;
+            Dr[l] = pair6(S, cl + 18) + pair6(T, cl);
+        }
+    }
 }
 
 /* C (n x n) += the part of M^T A M that the link-variable entry a_il = val (any i, l of one
@@ -813,21 +975,23 @@ static void couple_full(const dh_model *m, const dh_dyn *w, int i, int l, double
             C[m->term_q[t] * n + m->term_q[u]] += m->term_coef[t] * m->term_coef[u] * val;
 }
 
-/* contracted early: in link variables (vd = M qd) C = 1/2 (Ddot + P - P^T) with
- * Ddot = sum_j vd_j dD/dv_j and P_ij = sum_l dd_il/dv_j vd_l, which is
- * C_kj = 1/2 sum_i qd_i (dd_kj/dq_i + dd_ki/dq_j - dd_ij/dq_k) in q after M^T . M;
- * no n^3 array. */
-void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+/* C_kj = sum_i c_ijk qd_i = 1/2 (Ddot_kj + d(D qd)_k/dq_j - d(D qd)_j/dq_k): the c_ijk's first
+ * term summed with qd_i is Ddot, the second d(D qd)_k/dq_j and the third (D symmetric)
+ * d(D qd)_j/dq_k.  in link variables (vd = M qd) C = 1/2 (Ddot + P - P^T) with
+ * P_ij = sum_l dd_il/dv_j vd_l, then M^T . M; coriolis_terms gives Ddot and P exactly in
+ * O(n^2), no n^3 array and no stencil (dh_christoffel keeps the numeric path, and the tests
+ * hold the two together). */
+/* C at the frames of link_data + composites with inertia */
+static void coriolis_of(const dh_model *m, dh_dyn *w, const double *qd, double *C)
 {
     int n = w->n, nj = w->nj;
-    link_data(m, q, w, 1);
-    composites(m, w, 1);
     link_rates(m, w, qd, w->vd);
     double *Dd = w->Dd, *Pv = w->Pv;
-    memset(Dd, 0, sizeof(double) * (size_t)nj * nj);
-    memset(Pv, 0, sizeof(double) * (size_t)nj * nj);
-    for (int c = 0; c < w->nchain; c++)
-        for (int j = w->jfirst[c] + 1; j < w->jfirst[c + 1]; j++) dmass_joint(m, w, c, j, NULL);
+    if (w->nchain > 1) {    /* entries across chains stay 0 */
+        memset(Dd, 0, sizeof(double) * (size_t)nj * nj);
+        memset(Pv, 0, sizeof(double) * (size_t)nj * nj);
+    }
+    for (int c = 0; c < w->nchain; c++) coriolis_terms(w, c);
     if (w->simple) {
         for (int i = 0; i < n; i++)
             for (int l = 0; l < n; l++) {
@@ -843,6 +1007,25 @@ void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w
                 double d = i <= l ? Dd[i * nj + l] : Dd[l * nj + i];
                 couple_full(m, w, i, l, 0.5 * (d + Pv[i * nj + l] - Pv[l * nj + i]), C);
             }
+}
+
+void dh_coriolis(const dh_model *m, const double *q, const double *qd, dh_dyn *w, double *C)
+{
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    coriolis_of(m, w, qd, C);
+}
+
+int dh_dyn_terms(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,
+                 double *D, double *C, double *g)
+{
+    link_data(m, q, w, 1);
+    composites(m, w, 1);
+    mass_of(m, w, rigid, D);
+    if (!all_finite(w->n, q) || !all_finite(w->n * w->n, D)) return DH_DYN_NONFINITE;
+    coriolis_of(m, w, qd, C);
+    gravity_of(m, w, g);
+    return DH_DYN_OK;
 }
 
 void dh_friction(const dh_model *m, const double *qd, double *f)
@@ -975,8 +1158,128 @@ void dh_inverse(const dh_model *m, const double *q, const double *qd, const doub
     dh_inverse_rnea(m, q, qd, qdd, rigid, w, tau);
 }
 
-int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
-               int rigid, dh_dyn *w, double *qdd)
+/* ---- forward dynamics by the articulated-body algorithm (featherstone), O(n) ----
+ * in link variables per chain, spatial quantities about the chain's point O as in
+ * coriolis_terms (inertia [J [h]x; -[h]x M 1] maps a twist to a momentum).  the base
+ * accelerates by -g; body j is the links from joint j to the next joint. */
+
+/* the 6 x 6 spatial inertia (row-major) of mass M, first moment h and J (xx yy zz xy xz yz)
+ * about O */
+static void spatial_inertia(double M, const double *h, const double *J, double *I)
+{
+    const double r[36] = {
+        J[0], J[3], J[4], 0, -h[2], h[1],
+        J[3], J[1], J[5], h[2], 0, -h[0],
+        J[4], J[5], J[2], -h[1], h[0], 0,
+        0, h[2], -h[1], M, 0, 0,
+        -h[2], 0, h[0], 0, M, 0,
+        h[1], -h[0], 0, 0, 0, M };
+    memcpy(I, r, sizeof r);
+}
+
+static inline void mat6v(const double *A, const double *x, double *restrict y)
+{
+    for (int r = 0; r < 6; r++) y[r] = pair6(A + 6 * r, x);
+}
+
+/* qdd from b = tau - f (link variables' right-hand side built here from bq, per coordinate) */
+static int aba_of(const dh_model *m, dh_dyn *w, int rigid, const double *bq, double *qdd)
+{
+    const double *gv = m->gravity;
+    double dmax = 0, dmin = INFINITY;
+    for (int c = 0; c < w->nchain; c++) {
+        int j1 = w->jfirst[c], j2 = w->jfirst[c + 1], end = m->chain_first[c + 1];
+        if (j1 == j2) continue;
+        const double *O = w->O + 3 * c;
+        /* outwards: velocities, the velocity-product accelerations c_j, body inertias and
+         * their bias momenta rates V x* I V */
+        for (int j = j1; j < j2; j++) {
+            double *ab = w->ab + AB * j, *IA = ab, *pA = ab + 42, *cj = ab + 48, *V = ab + 54;
+            const double *S = w->tw + 6 * j, vd = w->vd[j];
+            double Vp[6] = { 0, 0, 0, 0, 0, 0 };
+            if (j > j1) memcpy(Vp, w->ab + AB * (j - 1) + 54, sizeof Vp);
+            mcross(Vp, S, cj);
+            for (int e = 0; e < 6; e++) { cj[e] *= vd; V[e] = Vp[e] + vd * S[e]; }
+            double M = 0, h[3] = { 0, 0, 0 }, J[6] = { 0, 0, 0, 0, 0, 0 };
+            int lend = j + 1 < j2 ? w->jlink[j + 1] : end;
+            for (int l = w->jlink[j]; l < lend; l++) {
+                if (!w->body[l]) continue;
+                const double *cl = w->lc + 3 * l, *I = w->lI + 6 * l, ml = m->mass[l];
+                double r0 = cl[0] - O[0], r1 = cl[1] - O[1], r2 = cl[2] - O[2], rr = r0 * r0 + r1 * r1 + r2 * r2;
+                M += ml;
+                h[0] += ml * r0; h[1] += ml * r1; h[2] += ml * r2;
+                J[0] += I[0] + ml * (rr - r0 * r0);
+                J[1] += I[1] + ml * (rr - r1 * r1);
+                J[2] += I[2] + ml * (rr - r2 * r2);
+                J[3] += I[3] - ml * r0 * r1;
+                J[4] += I[4] - ml * r0 * r2;
+                J[5] += I[5] - ml * r1 * r2;
+            }
+            spatial_inertia(M, h, J, IA);
+            double IV[6];
+            mat6v(IA, V, IV);
+            memset(pA, 0, 6 * sizeof(double));
+            fcross_add(V, IV, pA);
+        }
+        /* inwards: articulated inertias and bias forces */
+        for (int j = j2 - 1; j >= j1; j--) {
+            double *ab = w->ab + AB * j, *IA = ab, *U = ab + 36, *pA = ab + 42, *cj = ab + 48;
+            const double *S = w->tw + 6 * j;
+            int t = m->term_first[w->jlink[j]], k = m->term_q[t];
+            double cf = m->term_coef[t];
+            mat6v(IA, S, U);
+            double d = pair6(S, U) + (rigid ? 0 : motor_inertia(m, k) / (cf * cf));
+            double u = bq[k] / cf - pair6(S, pA);
+            ab[66] = u;
+            ab[67] = d;
+            if (!(d > 0)) return DH_DYN_SINGULAR;   /* also nan */
+            if (d > dmax) dmax = d;
+            if (d < dmin) dmin = d;
+            if (j == j1) continue;
+            /* Ia = IA - U (U/d)^T, pa = pA + Ia c + U u/d, onto the parent; U/d keeps tiny
+             * inertias from underflowing */
+            double Ud[6], Iac[6];
+            for (int e = 0; e < 6; e++) Ud[e] = U[e] / d;
+            for (int r = 0; r < 6; r++)
+                for (int e = 0; e < 6; e++) IA[6 * r + e] -= U[r] * Ud[e];
+            mat6v(IA, cj, Iac);
+            double *pIA = w->ab + AB * (j - 1), *ppA = pIA + 42;
+            for (int r = 0; r < 36; r++) pIA[r] += IA[r];
+            for (int e = 0; e < 6; e++) ppA[e] += pA[e] + Iac[e] + Ud[e] * u;
+        }
+        /* outwards: accelerations */
+        double A[6] = { 0, 0, 0, -gv[0], -gv[1], -gv[2] };
+        for (int j = j1; j < j2; j++) {
+            double *ab = w->ab + AB * j, *U = ab + 36, *cj = ab + 48;
+            const double *S = w->tw + 6 * j;
+            for (int e = 0; e < 6; e++) A[e] += cj[e];
+            double a = (ab[66] - pair6(U, A)) / ab[67];
+            for (int e = 0; e < 6; e++) A[e] += S[e] * a;
+            int t = m->term_first[w->jlink[j]];
+            qdd[m->term_q[t]] = a / m->term_coef[t];
+        }
+    }
+    /* the definiteness test of the LDLT (dhe_spd_solve) on the pivots of this elimination */
+    if (!(dmin > dmax * 1e-14 && dmin > DBL_MIN)) return DH_DYN_SINGULAR;
+    return all_finite(w->n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
+}
+
+int dh_forward_aba(const dh_model *m, const double *q, const double *qd, const double *tau,
+                   int rigid, dh_dyn *w, double *qdd)
+{
+    int n = w->n;
+    if (!w->aba) return dh_forward_ldlt(m, q, qd, tau, rigid, w, qdd);
+    link_data(m, q, w, 1);
+    link_rates(m, w, qd, w->vd);
+    if (rigid) memset(w->f, 0, sizeof(double) * n);
+    else dh_friction(m, qd, w->f);
+    for (int k = 0; k < n; k++) w->b[k] = (tau ? tau[k] : 0) - w->f[k];
+    if (!all_finite(n, q) || !all_finite(n, qd) || !all_finite(n, w->b)) return DH_DYN_NONFINITE;
+    return aba_of(m, w, rigid, w->b, qdd);
+}
+
+int dh_forward_ldlt(const dh_model *m, const double *q, const double *qd, const double *tau,
+                    int rigid, dh_dyn *w, double *qdd)
 {
     int n = w->n;
     /* one pass over the frames: D from the composites, C qd + phi = newton-euler at qdd = 0 */
@@ -993,6 +1296,13 @@ int dh_forward(const dh_model *m, const double *q, const double *qd, const doubl
         return DH_DYN_NONFINITE;
     if (dhe_spd_solve(n, w->D, w->b, qdd, w->la)) return DH_DYN_SINGULAR;
     return all_finite(n, qdd) ? DH_DYN_OK : DH_DYN_NONFINITE;
+}
+
+int dh_forward(const dh_model *m, const double *q, const double *qd, const double *tau,
+               int rigid, dh_dyn *w, double *qdd)
+{
+    if (w->aba && w->n >= ABA_FROM) return dh_forward_aba(m, q, qd, tau, rigid, w, qdd);
+    return dh_forward_ldlt(m, q, qd, tau, rigid, w, qdd);
 }
 
 double dh_energy(const dh_model *m, const double *q, const double *qd, int rigid, dh_dyn *w,
