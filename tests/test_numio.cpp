@@ -1,5 +1,6 @@
-// test_numio.cpp - dhio_format (numio.cpp's own shortest-digit path) against std::to_chars,
-// the reference it must equal character for character, and dhio_parse reading it back.
+// test_numio.cpp - dhio_format (numio.cpp's own shortest-digit path, the whole double range)
+// against std::to_chars, the reference it must equal character for character, and dhio_parse
+// reading it back.
 // fixed seeds; prints TAP.
 extern "C" {
 #include "numio.h"
@@ -106,6 +107,46 @@ int main()
             uint64_t e = 1023 - 50 + rng() % 106;   // 2^-50 .. 2^55
             uint64_t u = (rng() & 0x800fffffffffffffULL) | (e << 52);
             f.check(from_bits(u));
+        }
+        f.done();
+    }
+    {
+        // the multi-limb path: below 2^-45 (rounding noise of J, D, C), subnormals, beyond 2^53
+        family f("rounding noise r 10^-j, j = 14 .. 40, and r 2^-j, j = 45 .. 140");
+        for (int i = 0; i < 1000000; i++) {
+            f.check(U(rng) * std::pow(10.0, -14 - (int)(rng() % 27)));
+            f.check(U(rng) * std::ldexp(1.0, -45 - (int)(rng() % 96)));
+        }
+        f.done();
+    }
+    {
+        family f("random subnormals, and few-bit ones");
+        for (int i = 0; i < 1000000; i++) {
+            f.check(from_bits(rng() & 0x800fffffffffffffULL));
+            f.check(from_bits((rng() % 1000 + 1) << (rng() % 40)));
+        }
+        f.done();
+    }
+    {
+        family f("random bit patterns below 2^-99 and at 2^53 and beyond, every exponent");
+        for (int i = 0; i < 1000000; i++) {
+            uint64_t lo = rng() % (1023 - 99), hi = 1023 + 53 + rng() % (2047 - 1023 - 53);
+            f.check(from_bits((rng() & 0x800fffffffffffffULL) | (lo << 52)));
+            f.check(from_bits((rng() & 0x800fffffffffffffULL) | (hi << 52)));
+        }
+        f.done();
+    }
+    {
+        // whole numbers beyond 2^53: exact digits when fixed, shortest when scientific
+        family f("whole numbers 2^53 .. 10^24, short and long, and few-bit huge ones");
+        std::uniform_real_distribution<double> E(15.9, 24);
+        for (int i = 0; i < 500000; i++) {
+            double x = std::pow(10.0, E(rng));
+            f.check(x);
+            int digits = (int)(rng() % 8) + 1;   // few significant digits: fixed or scientific
+            double y = std::round(x / std::pow(10.0, std::floor(std::log10(x)) + 1 - digits));
+            f.check(y * std::pow(10.0, std::floor(std::log10(x)) + 1 - digits));
+            f.check(std::ldexp((double)(rng() % 100000 + 1), 53 + (int)(rng() % 970)));
         }
         f.done();
     }
