@@ -98,8 +98,15 @@ constexpr big_pow5_table BIG5;
 // floor(m 5^k / 2^s) (below 2^63 by the choice of k) and whether it is exact; k <= 325
 inline uint64_t mul_pow5_shift(uint64_t m, int k, int s, bool *exact)
 {
-    uint64_t prod[P5_LIMBS + 1];
     const int n = BIG5.n[k];
+    if (n <= 2 && s >= 64 && s < 128) {
+        // 5^k < 2^128 (k <= 55, down to ~1e-38): a 192-bit product in three words
+        const u128 lo = (u128)m * BIG5.l[k][0], hi = (u128)m * BIG5.l[k][1] + (uint64_t)(lo >> 64);
+        const int b = s - 64;
+        *exact = (uint64_t)lo == 0 && (b == 0 || ((uint64_t)hi & ((1ULL << b) - 1)) == 0);
+        return (uint64_t)(hi >> b);
+    }
+    uint64_t prod[P5_LIMBS + 1];
     uint64_t carry = 0;
     for (int j = 0; j < n; j++) {
         const u128 t = (u128)m * BIG5.l[k][j] + carry;
@@ -220,6 +227,37 @@ inline void digit_loop(uint64_t vr, uint64_t vp, uint64_t vm, bool vr_tz, bool v
     *exp10 = removed - k;
 }
 
+// the digits from the three scaled numbers: when neither the value nor the lower bound is
+// exact (almost always), two digits at a time first with nothing to track; else Ryu's loop
+inline void finish(uint64_t vr, uint64_t vp, uint64_t vm, bool vr_tz, bool vm_tz, bool even, int k,
+                   uint64_t *digits, int *exp10)
+{
+    if (!vr_tz && !vm_tz) {
+        // the common case: no exact bound or value to track, two digits at a time first
+        int removed = 0;
+        bool up = false;
+        const uint64_t vp100 = vp / 100, vm100 = vm / 100;
+        if (vp100 > vm100) {
+            const uint64_t vr100 = vr / 100;
+            up = vr - 100 * vr100 >= 50;
+            vr = vr100; vp = vp100; vm = vm100;
+            removed = 2;
+        }
+        for (;;) {
+            const uint64_t vp10 = vp / 10, vm10 = vm / 10;
+            if (vp10 <= vm10) break;
+            const uint64_t vr10 = vr / 10;
+            up = vr - 10 * vr10 >= 5;
+            vr = vr10; vp = vp10; vm = vm10;
+            removed++;
+        }
+        *digits = vr + (vr == vm || up);
+        *exp10 = removed - k;
+        return;
+    }
+    digit_loop(vr, vp, vm, vr_tz, vm_tz, even, k, digits, exp10);
+}
+
 // the rest of the range (0 < x < 2^-45, subnormals included, and x >= 2^53): the same scale
 // 10^k with 10 < 10^k 2^e2 <= 100, the three numbers computed exactly in multi-limb integers.
 // slower (up to ~13 limb products, a division for huge x), and as exact
@@ -250,7 +288,7 @@ __attribute__((noinline)) void shortest_slow(uint64_t m2, int e2, bool mmshift, 
     }
     vm_tz &= even;
     if (!even && vp_tz) vp--;
-    digit_loop(vr, vp, vm, vr_tz, vm_tz, even, k, digits, exp10);
+    finish(vr, vp, vm, vr_tz, vm_tz, even, k, digits, exp10);
 }
 
 // digits and decimal exponent of finite x > 0 (x = digits * 10^exp10)
@@ -281,30 +319,7 @@ inline void shortest(double x, uint64_t *digits, int *exp10)
     bool vr_tz = (Pr & low) == 0;                  // vr is the value exactly
     bool vm_tz = even && (Pm & low) == 0;          // vm is the lower bound exactly, and allowed
     if (!even && (Pp & low) == 0) vp--;            // the upper bound exactly, not allowed
-    if (!vr_tz && !vm_tz) {
-        // the common case: no exact bound or value to track, two digits at a time first
-        int removed = 0;
-        bool up = false;
-        const uint64_t vp100 = vp / 100, vm100 = vm / 100;
-        if (vp100 > vm100) {
-            const uint64_t vr100 = vr / 100;
-            up = vr - 100 * vr100 >= 50;
-            vr = vr100; vp = vp100; vm = vm100;
-            removed = 2;
-        }
-        for (;;) {
-            const uint64_t vp10 = vp / 10, vm10 = vm / 10;
-            if (vp10 <= vm10) break;
-            const uint64_t vr10 = vr / 10;
-            up = vr - 10 * vr10 >= 5;
-            vr = vr10; vp = vp10; vm = vm10;
-            removed++;
-        }
-        *digits = vr + (vr == vm || up);
-        *exp10 = removed - k;
-        return;
-    }
-    digit_loop(vr, vp, vm, vr_tz, vm_tz, even, k, digits, exp10);
+    finish(vr, vp, vm, vr_tz, vm_tz, even, k, digits, exp10);
 }
 
 const char DIGIT_PAIRS[201] =
