@@ -96,16 +96,19 @@ struct big_pow5_table {
 constexpr big_pow5_table BIG5;
 
 // floor(m 5^k / 2^s) (below 2^63 by the choice of k) and whether it is exact; k <= 325
+// the same for 5^k < 2^128 (k <= 55) and 64 <= s < 128: a 192-bit product in three words
+inline uint64_t mul_pow5_shift2(uint64_t m, int k, int s, bool *exact)
+{
+    const u128 lo = (u128)m * BIG5.l[k][0], hi = (u128)m * BIG5.l[k][1] + (uint64_t)(lo >> 64);
+    const int b = s - 64;
+    *exact = (uint64_t)lo == 0 && (b == 0 || ((uint64_t)hi & ((1ULL << b) - 1)) == 0);
+    return (uint64_t)(hi >> b);
+}
+
 inline uint64_t mul_pow5_shift(uint64_t m, int k, int s, bool *exact)
 {
     const int n = BIG5.n[k];
-    if (n <= 2 && s >= 64 && s < 128) {
-        // 5^k < 2^128 (k <= 55, down to ~1e-38): a 192-bit product in three words
-        const u128 lo = (u128)m * BIG5.l[k][0], hi = (u128)m * BIG5.l[k][1] + (uint64_t)(lo >> 64);
-        const int b = s - 64;
-        *exact = (uint64_t)lo == 0 && (b == 0 || ((uint64_t)hi & ((1ULL << b) - 1)) == 0);
-        return (uint64_t)(hi >> b);
-    }
+    if (n <= 2 && s >= 64 && s < 128) return mul_pow5_shift2(m, k, s, exact);
     uint64_t prod[P5_LIMBS + 1];
     uint64_t carry = 0;
     for (int j = 0; j < n; j++) {
@@ -302,12 +305,23 @@ inline void shortest(double x, uint64_t *digits, int *exp10)
     const int e2 = (bexp ? bexp : 1) - 1023 - 52 - 2;
     const uint64_t m2 = bexp ? (1ULL << 52) | frac : frac;
     const bool mmshift = frac != 0 || bexp <= 1;
+    const bool even = (m2 & 1) == 0;               // a bound reads back to x: inclusive
+    const uint64_t mv = 4 * m2, mm = mv - 1 - mmshift;   // mp = mv + 2
+    if (bexp != 0 && e2 < -99 && e2 >= -179) {
+        // rounding noise down to ~1e-38: 5^k < 2^128 (k <= 55), s in [64, 128)
+        const int k = (int)(((uint32_t)-e2 * 78913U) >> 18) + 2, s = -e2 - k;
+        bool vr_tz, vp_tz, vm_tz;
+        const uint64_t vr = mul_pow5_shift2(mv, k, s, &vr_tz);
+        uint64_t vp = mul_pow5_shift2(mv + 2, k, s, &vp_tz);
+        const uint64_t vm = mul_pow5_shift2(mm, k, s, &vm_tz);
+        if (!even && vp_tz) vp--;
+        finish(vr, vp, vm, vr_tz, vm_tz && even, even, k, digits, exp10);
+        return;
+    }
     if (bexp == 0 || e2 >= -1 || e2 < -99) {
         shortest_slow(m2, e2, mmshift, digits, exp10);
         return;
     }
-    const bool even = (m2 & 1) == 0;               // a bound reads back to x: inclusive
-    const uint64_t mv = 4 * m2, mm = mv - 1 - mmshift;   // mp = mv + 2
     // decimal scale 10^k with 10 < 10^k 2^e2 <= 100, k = floor(-e2 log10 2) + 2 <= 31: the
     // bounds are >= 30 apart, so the loop removes at least one digit and the last one removed
     // rounds; m 5^k < 2^55 5^31 < 2^127 fits; v = m 10^k 2^e2 = m 5^k >> s, s = -e2 - k >= 0
