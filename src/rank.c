@@ -1,6 +1,7 @@
 /* rank.c - SVD of the task rows of J and what it means; the singularity classes of
  * six-joint arms. */
 #include "rank.h"
+#include "svd.h"
 #include "vec.h"
 
 #include <math.h>
@@ -21,8 +22,9 @@ dh_rank *dh_rank_alloc(int nq)
     r->V = calloc(n * n, sizeof(double));
     r->lost = calloc(36, sizeof(double));
     r->null = calloc(n * n, sizeof(double));
-    r->la = dhe_ws_alloc(nq, DHE_SVD);
-    if (!r->Jt || !r->sigma || !r->U || !r->V || !r->lost || !r->null || !r->la) { dh_rank_free(r); return NULL; }
+    /* Eigen's SVD only beyond the plain C one's columns */
+    r->la = nq > DHU_SVD_MAXN ? dhe_ws_alloc(nq, DHE_SVD) : NULL;
+    if (!r->Jt || !r->sigma || !r->U || !r->V || !r->lost || !r->null || (nq > DHU_SVD_MAXN && !r->la)) { dh_rank_free(r); return NULL; }
     return r;
 }
 
@@ -34,7 +36,8 @@ void dh_rank_free(dh_rank *r)
     free(r);
 }
 
-/* a singular vector's sign is arbitrary: make its largest entry positive so output is stable */
+/* a singular vector's sign is arbitrary: make its largest entry positive so output is stable
+ * (the first of those within 1e-12 of the largest, so rounding cannot flip it) */
 static void fix_sign(double *v, int n)
 {
     int big = 0;
@@ -58,7 +61,11 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
     r->nlost = r->nnull = 0;
     for (int i = 0; i < m * nq; i++)
         if (!isfinite(r->Jt[i])) return 1;
-    if (dhe_svd(m, nq, r->Jt, r->sigma, r->U, r->V, r->la)) return 1;
+    /* the small SVD gives sigma alone at full rank of a square J, and the null motions of
+     * a wide one (one side, nearly free); U and V again only below full rank */
+    int small = nq <= DHU_SVD_MAXN;
+    if (small ? dhu_svd(m, nq, r->Jt, r->sigma, NULL, nq > m ? r->V : NULL)
+              : dhe_svd(m, nq, r->Jt, r->sigma, r->U, r->V, r->la)) return 1;
     double smax = r->k ? r->sigma[0] : 0;
     int rank = 0;
     r->manipulability = 1;
@@ -72,6 +79,7 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
      * would be the ratio (it printed 5e16 beside a sigma pretty shows as 0) */
     double smin = r->k ? r->sigma[r->k - 1] : 0;
     r->condition = rank < r->full ? INFINITY : smax / smin;
+    if (small && rank < r->full && dhu_svd(m, nq, r->Jt, r->sigma, r->U, r->V)) return 1;
     for (int i = rank; i < r->full; i++) {
         double *d = r->lost + (size_t)r->nlost++ * m;
         for (int j = 0; j < m; j++) d[j] = r->U[j * m + i];

@@ -24,7 +24,7 @@ typedef struct {
     int nlost, nnull;
     double *lost;           /* (nlost x m) unit task directions the tool cannot move in */
     double *null;           /* (nnull x nq) unit joint motions that leave the task still */
-    dhe_ws *la;             /* the SVD's storage beyond DHE_SMALL coordinates */
+    dhe_ws *la;             /* Eigen's SVD storage beyond DHU_SVD_MAXN coordinates */
 } dh_rank;
 
 /* allocates */

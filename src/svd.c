@@ -1,0 +1,177 @@
+/* svd.c - one-sided (Hestenes) Jacobi SVD of a matrix of at most 6 x 8 in plain C.
+ * the p rows of X (A, or A^T when A is tall, so p = min(m, n) <= q) are rotated in pairs
+ * from the left, X <- G X, until every pair is orthogonal to q eps relative to their norms;
+ * then sigma_i = |x_i|, one side's vectors are the rows of G and the other's the rows of X
+ * over their norms, completed to a basis. no pass touches G when its side is not asked for,
+ * and X's rotations are the same either way, so sigma's bits do not depend on the request. */
+#include "svd.h"
+
+#include <float.h>
+#include <math.h>
+
+#define MAXSWEEP 40
+#define ZERO_ROW 0x1p-500     /* a row this short (of the scaled matrix, max entry 1..2) is
+                               * rounding alone: its direction comes from the completion */
+
+static inline double dot(const double *a, const double *b, int q)
+{
+    /* two sums, odd and even terms: half the chain of dependent adds */
+    double s0 = 0, s1 = 0;
+    int k = 0;
+    for (; k + 1 < q; k += 2) { s0 += a[k] * b[k]; s1 += a[k + 1] * b[k + 1]; }
+    if (k < q) s0 += a[k] * b[k];
+    return s0 + s1;
+}
+
+static inline void rot(double *a, double *b, int q, double c, double s)
+{
+    for (int k = 0; k < q; k++) {
+        double x = a[k], y = b[k];
+        a[k] = c * x - s * y;
+        b[k] = s * x + c * y;
+    }
+}
+
+/* the pairs of a sweep in round-robin order: each round's pairs share no row, so the
+ * processor overlaps their rotations (a cyclic-by-rows sweep is one long chain) */
+static int pairs(int p, int (*pr)[2])
+{
+    int pos[DHU_SVD_MAXM + 1], P = p + (p & 1), n = 0;
+    for (int i = 0; i < P; i++) pos[i] = i;
+    for (int r = 0; r < P - 1; r++) {
+        for (int i = 0; i < P / 2; i++) {
+            int a = pos[i], b = pos[P - 1 - i];
+            if (a >= p || b >= p) continue;     /* the bye of an odd p */
+            pr[n][0] = a < b ? a : b;
+            pr[n][1] = a < b ? b : a;
+            n++;
+        }
+        int last = pos[P - 1];
+        for (int i = P - 1; i > 1; i--) pos[i] = pos[i - 1];
+        pos[1] = last;
+    }
+    return n;
+}
+
+/* sweeps over the pairs of rows of X (p x q, rows w >= q apart) until none rotates; the
+ * w - q entries after each row (G's, when asked for) take the same rotations. inlined with
+ * constant sizes for the Jacobian shapes. */
+static inline __attribute__((always_inline)) void jacobi(int p, int q, int w, double *X)
+{
+    const double tol2 = (q * DBL_EPSILON) * (q * DBL_EPSILON);
+    double d[DHU_SVD_MAXM];
+    int pr[DHU_SVD_MAXM * (DHU_SVD_MAXM - 1) / 2][2], np = pairs(p, pr);
+    for (int sweep = 0; sweep < MAXSWEEP; sweep++) {
+        /* the squared norms afresh each sweep: the updates below drift */
+        for (int i = 0; i < p; i++) d[i] = dot(X + i * w, X + i * w, q);
+        int rotated = 0;
+        for (int e = 0; e < np; e++) {
+            int i = pr[e][0], j = pr[e][1];
+            double *xi = X + i * w, *xj = X + j * w;
+            double g = dot(xi, xj, q), a = d[i], b = d[j];
+            /* orthogonal enough: |g| <= tol |x_i| |x_j|, squared (the scaled norms neither
+             * overflow nor, above ZERO_ROW, underflow) */
+            if (!(g * g > tol2 * a * b)) continue;
+            /* the rotation by the smaller angle that makes x_i, x_j orthogonal
+             * (Rutishauser): t = tan, zeta = cot(2 angle) */
+            double zeta = (b - a) / (2 * g), t;
+            if (fabs(zeta) > 0x1p500) t = 0.5 / zeta;
+            else t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1 + zeta * zeta));
+            double c = 1 / sqrt(1 + t * t), s = c * t;
+            rot(xi, xj, w, c, s);
+            /* the norms move by t g; the one that shrinks loses digits when it shrinks
+             * far, so that one is summed again */
+            double na = a - t * g, nb = b + t * g;
+            d[i] = na < 0.5 * a ? dot(xi, xi, q) : na;
+            d[j] = nb < 0.5 * b ? dot(xj, xj, q) : nb;
+            rotated++;
+        }
+        if (!rotated) break;
+    }
+}
+
+/* columns of Q (d x d, row-major) not flagged in have: each the e_l of least squared
+ * projection on the columns already there (the first such l on a tie), orthogonalised twice
+ * against them and normalised */
+static void complete(int d, double *Q, int *have)
+{
+    for (int j = 0; j < d; j++) {
+        if (have[j]) continue;
+        int best = 0;
+        double least = INFINITY;
+        for (int l = 0; l < d; l++) {
+            double pr = 0;
+            for (int c = 0; c < d; c++) if (have[c]) pr += Q[l * d + c] * Q[l * d + c];
+            if (pr < least) { least = pr; best = l; }
+        }
+        double v[DHU_SVD_MAXN] = { 0 };
+        v[best] = 1;
+        for (int pass = 0; pass < 2; pass++)
+            for (int c = 0; c < d; c++) {
+                if (!have[c]) continue;
+                double pr = 0;
+                for (int l = 0; l < d; l++) pr += Q[l * d + c] * v[l];
+                for (int l = 0; l < d; l++) v[l] -= pr * Q[l * d + c];
+            }
+        double nv = sqrt(dot(v, v, d));
+        for (int l = 0; l < d; l++) Q[l * d + j] = v[l] / nv;
+        have[j] = 1;
+    }
+}
+
+int dhu_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
+{
+    if (m < 1 || m > DHU_SVD_MAXM || n < 1 || n > DHU_SVD_MAXN) return 1;
+    double amax = 0;
+    for (int i = 0; i < m * n; i++) {
+        if (!isfinite(A[i])) return 1;
+        if (fabs(A[i]) > amax) amax = fabs(A[i]);
+    }
+    /* scale by a power of two to a largest entry in [1, 2): exact, and the squares of the
+     * norms neither overflow nor (above ZERO_ROW) underflow */
+    double scale = amax > 0 ? ldexp(1.0, -ilogb(amax)) : 1;
+    int tall = m > n, p = tall ? n : m, q = tall ? m : n;
+    /* G is U^T for a wide A and V^T for a tall one, the rows of X give the other side;
+     * G's rows ride after X's (w apart), so one pass rotates both */
+    double *gout = tall ? V : U, *xout = tall ? U : V;
+    int w = gout ? q + p : q;
+    double X[DHU_SVD_MAXM * (DHU_SVD_MAXN + DHU_SVD_MAXM)];
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < n; j++) {
+            double v = A[i * n + j] * scale;
+            if (tall) X[j * w + i] = v; else X[i * w + j] = v;
+        }
+    if (gout)
+        for (int i = 0; i < p; i++)
+            for (int j = 0; j < p; j++) X[i * w + q + j] = i == j;
+    if (amax > 0) {
+        if (p == 6 && q == 6) w == 6 ? jacobi(6, 6, 6, X) : jacobi(6, 6, 12, X);
+        else if (p == 6 && q == 7) w == 7 ? jacobi(6, 7, 7, X) : jacobi(6, 7, 13, X);
+        else jacobi(p, q, w, X);
+    }
+    /* sigma descending; equal ones keep their row order */
+    double s[DHU_SVD_MAXM];
+    int perm[DHU_SVD_MAXM];
+    for (int i = 0; i < p; i++) {
+        s[i] = sqrt(dot(X + i * w, X + i * w, q));
+        int k = i;
+        while (k > 0 && s[perm[k - 1]] < s[i]) { perm[k] = perm[k - 1]; k--; }
+        perm[k] = i;
+    }
+    for (int j = 0; j < p; j++) sigma[j] = s[perm[j]] / scale;
+    if (gout)
+        for (int j = 0; j < p; j++)
+            for (int r = 0; r < p; r++) gout[r * p + j] = X[perm[j] * w + q + r];
+    if (xout) {
+        int have[DHU_SVD_MAXN] = { 0 };
+        for (int j = 0; j < p; j++) {
+            const double *x = X + perm[j] * w;
+            double sj = s[perm[j]];
+            if (!(sj > ZERO_ROW)) continue;
+            for (int r = 0; r < q; r++) xout[r * q + j] = x[r] / sj;
+            have[j] = 1;
+        }
+        complete(q, xout, have);
+    }
+    return 0;
+}
