@@ -61,10 +61,11 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
     r->nlost = r->nnull = 0;
     for (int i = 0; i < m * nq; i++)
         if (!isfinite(r->Jt[i])) return 1;
-    /* the small SVD gives sigma alone at full rank of a square J, and the null motions of
-     * a wide one (one side, nearly free); U and V again only below full rank */
+    /* the small SVD: sigma first; the vectors from its rotated rows only when some are
+     * printed (null motions of a wide J, anything below full rank) */
+    dhu_svd_state st;
     int small = nq <= DHU_SVD_MAXN;
-    if (small ? dhu_svd(m, nq, r->Jt, r->sigma, NULL, nq > m ? r->V : NULL)
+    if (small ? dhu_svd_values(m, nq, r->Jt, r->sigma, &st)
               : dhe_svd(m, nq, r->Jt, r->sigma, r->U, r->V, r->la)) return 1;
     double smax = r->k ? r->sigma[0] : 0;
     int rank = 0;
@@ -79,7 +80,7 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
      * would be the ratio (it printed 5e16 beside a sigma pretty shows as 0) */
     double smin = r->k ? r->sigma[r->k - 1] : 0;
     r->condition = rank < r->full ? INFINITY : smax / smin;
-    if (small && rank < r->full && dhu_svd(m, nq, r->Jt, r->sigma, r->U, r->V)) return 1;
+    if (small && (rank < r->full || nq > m)) dhu_svd_vectors(&st, r->Jt, rank, r->U, r->V);
     for (int i = rank; i < r->full; i++) {
         double *d = r->lost + (size_t)r->nlost++ * m;
         for (int j = 0; j < m; j++) d[j] = r->U[j * m + i];

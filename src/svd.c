@@ -8,10 +8,12 @@
 
 #include <float.h>
 #include <math.h>
+#include <stddef.h>
 
 #define MAXSWEEP 40
-#define ZERO_ROW 0x1p-500     /* a row this short (of the scaled matrix, max entry 1..2) is
-                               * rounding alone: its direction comes from the completion */
+#define ZERO_ROW 0x1p-200     /* a row this short (of the scaled matrix, max entry 1..2) is
+                               * rounding alone: it rotates no more (the test below would
+                               * underflow) and its direction comes from the completion */
 
 static inline double dot(const double *a, const double *b, int q)
 {
@@ -71,6 +73,7 @@ static inline __attribute__((always_inline)) void jacobi(int p, int q, int w, do
             double g = dot(xi, xj, q), a = d[i], b = d[j];
             /* orthogonal enough: |g| <= tol |x_i| |x_j|, squared (the scaled norms neither
              * overflow nor, above ZERO_ROW, underflow) */
+            if (a < ZERO_ROW * ZERO_ROW || b < ZERO_ROW * ZERO_ROW) continue;
             if (!(g * g > tol2 * a * b)) continue;
             /* the rotation by the smaller angle that makes x_i, x_j orthogonal
              * (Rutishauser): t = tan, zeta = cot(2 angle) */
@@ -90,6 +93,22 @@ static inline __attribute__((always_inline)) void jacobi(int p, int q, int w, do
     }
 }
 
+/* v (d) orthogonalised twice against the columns of Q (d x d, row-major) flagged in have,
+ * normalised, into column j */
+static void put_orth(int d, double *Q, int *have, double *v, int j)
+{
+    for (int pass = 0; pass < 2; pass++)
+        for (int c = 0; c < d; c++) {
+            if (!have[c]) continue;
+            double pr = 0;
+            for (int l = 0; l < d; l++) pr += Q[l * d + c] * v[l];
+            for (int l = 0; l < d; l++) v[l] -= pr * Q[l * d + c];
+        }
+    double nv = sqrt(dot(v, v, d));
+    for (int l = 0; l < d; l++) Q[l * d + j] = v[l] / nv;
+    have[j] = 1;
+}
+
 /* columns of Q (d x d, row-major) not flagged in have: each the e_l of least squared
  * projection on the columns already there (the first such l on a tie), orthogonalised twice
  * against them and normalised */
@@ -106,20 +125,13 @@ static void complete(int d, double *Q, int *have)
         }
         double v[DHU_SVD_MAXN] = { 0 };
         v[best] = 1;
-        for (int pass = 0; pass < 2; pass++)
-            for (int c = 0; c < d; c++) {
-                if (!have[c]) continue;
-                double pr = 0;
-                for (int l = 0; l < d; l++) pr += Q[l * d + c] * v[l];
-                for (int l = 0; l < d; l++) v[l] -= pr * Q[l * d + c];
-            }
-        double nv = sqrt(dot(v, v, d));
-        for (int l = 0; l < d; l++) Q[l * d + j] = v[l] / nv;
-        have[j] = 1;
+        put_orth(d, Q, have, v, j);
     }
 }
 
-int dhu_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
+/* X (scaled A, or A^T when tall) rotated to orthogonal rows, G's rows after them when
+ * withg; sigma descending (equal ones keep their row order) */
+static int run(int m, int n, const double *A, int withg, dhu_svd_state *st, double *sigma)
 {
     if (m < 1 || m > DHU_SVD_MAXM || n < 1 || n > DHU_SVD_MAXN) return 1;
     double amax = 0;
@@ -131,17 +143,16 @@ int dhu_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
      * norms neither overflow nor (above ZERO_ROW) underflow */
     double scale = amax > 0 ? ldexp(1.0, -ilogb(amax)) : 1;
     int tall = m > n, p = tall ? n : m, q = tall ? m : n;
-    /* G is U^T for a wide A and V^T for a tall one, the rows of X give the other side;
-     * G's rows ride after X's (w apart), so one pass rotates both */
-    double *gout = tall ? V : U, *xout = tall ? U : V;
-    int w = gout ? q + p : q;
-    double X[DHU_SVD_MAXM * (DHU_SVD_MAXN + DHU_SVD_MAXM)];
+    /* G's rows ride after X's (w apart), so one pass rotates both */
+    int w = withg ? q + p : q;
+    double *X = st->X;
+    st->m = m; st->n = n; st->p = p; st->q = q; st->w = w; st->scale = scale;
     for (int i = 0; i < m; i++)
         for (int j = 0; j < n; j++) {
             double v = A[i * n + j] * scale;
             if (tall) X[j * w + i] = v; else X[i * w + j] = v;
         }
-    if (gout)
+    if (withg)
         for (int i = 0; i < p; i++)
             for (int j = 0; j < p; j++) X[i * w + q + j] = i == j;
     if (amax > 0) {
@@ -149,29 +160,68 @@ int dhu_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
         else if (p == 6 && q == 7) w == 7 ? jacobi(6, 7, 7, X) : jacobi(6, 7, 13, X);
         else jacobi(p, q, w, X);
     }
-    /* sigma descending; equal ones keep their row order */
-    double s[DHU_SVD_MAXM];
-    int perm[DHU_SVD_MAXM];
     for (int i = 0; i < p; i++) {
-        s[i] = sqrt(dot(X + i * w, X + i * w, q));
+        st->s[i] = sqrt(dot(X + i * w, X + i * w, q));
         int k = i;
-        while (k > 0 && s[perm[k - 1]] < s[i]) { perm[k] = perm[k - 1]; k--; }
-        perm[k] = i;
+        while (k > 0 && st->s[st->perm[k - 1]] < st->s[i]) { st->perm[k] = st->perm[k - 1]; k--; }
+        st->perm[k] = i;
     }
-    for (int j = 0; j < p; j++) sigma[j] = s[perm[j]] / scale;
+    for (int j = 0; j < p; j++) sigma[j] = st->s[st->perm[j]] / scale;
+    return 0;
+}
+
+/* the side the rows of X give (q x q): V for a wide A, U for a tall one */
+static void xside(const dhu_svd_state *st, double *out)
+{
+    int p = st->p, q = st->q, have[DHU_SVD_MAXN] = { 0 };
+    for (int j = 0; j < p; j++) {
+        const double *x = st->X + st->perm[j] * st->w;
+        double sj = st->s[st->perm[j]];
+        if (!(sj > ZERO_ROW)) continue;
+        for (int r = 0; r < q; r++) out[r * q + j] = x[r] / sj;
+        have[j] = 1;
+    }
+    complete(q, out, have);
+}
+
+int dhu_svd(int m, int n, const double *A, double *sigma, double *U, double *V)
+{
+    dhu_svd_state st;
+    int tall = m > n;
+    /* G is U^T for a wide A and V^T for a tall one */
+    double *gout = tall ? V : U, *xout = tall ? U : V;
+    if (run(m, n, A, gout != NULL, &st, sigma)) return 1;
+    int p = st.p, q = st.q, w = st.w;
     if (gout)
         for (int j = 0; j < p; j++)
-            for (int r = 0; r < p; r++) gout[r * p + j] = X[perm[j] * w + q + r];
-    if (xout) {
-        int have[DHU_SVD_MAXN] = { 0 };
-        for (int j = 0; j < p; j++) {
-            const double *x = X + perm[j] * w;
-            double sj = s[perm[j]];
-            if (!(sj > ZERO_ROW)) continue;
-            for (int r = 0; r < q; r++) xout[r * q + j] = x[r] / sj;
-            have[j] = 1;
-        }
-        complete(q, xout, have);
-    }
+            for (int r = 0; r < p; r++) gout[r * p + j] = st.X[st.perm[j] * w + q + r];
+    if (xout) xside(&st, xout);
     return 0;
+}
+
+int dhu_svd_values(int m, int n, const double *A, double *sigma, dhu_svd_state *st)
+{
+    return run(m, n, A, 0, st, sigma);
+}
+
+void dhu_svd_vectors(const dhu_svd_state *st, const double *A, int rank, double *U, double *V)
+{
+    int m = st->m, n = st->n, p = st->p, q = st->q, tall = m > n;
+    double *gout = tall ? V : U, *xout = tall ? U : V;
+    xside(st, xout);
+    /* the other side's first rank columns: (scaled A) times the x side's over sigma,
+     * orthogonalised (twice) against those before; the rest complete the basis */
+    int have[DHU_SVD_MAXN] = { 0 };
+    for (int j = 0; j < rank && j < p; j++) {
+        double sj = st->s[st->perm[j]];
+        if (!(sj > ZERO_ROW)) break;
+        double g[DHU_SVD_MAXN];
+        for (int r = 0; r < p; r++) {
+            double sum = 0;
+            for (int c = 0; c < q; c++) sum += (tall ? A[c * n + r] : A[r * n + c]) * xout[c * q + j];
+            g[r] = sum * st->scale / sj;
+        }
+        put_orth(p, gout, have, g, j);
+    }
+    complete(p, gout, have);
 }

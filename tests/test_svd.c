@@ -229,8 +229,56 @@ static void test_contract(void **state)
     assert_int_equal(dhu_svd(2, 3, A, s, NULL, NULL), 1);
 }
 
-/* every robot in robots/ at every named configuration and at random ones with one joint
- * at zero (the singular sets of the arms pass through such points), every task-row
+/* dh_rank_eval of J's task rows against Eigen's SVD: the SVDs agree; rank and counts at the
+ * default tolerance; the lost directions and null motions orthonormal and in Eigen's
+ * subspaces. returns 1 when singular */
+static int check_rank(const double *J, int n, int task, dh_rank *r, dhe_ws *ws, const char *what)
+{
+    double s2[M], U2[M * M], V2[N * N];
+    assert_int_equal(dh_rank_eval(J, task, DH_RANK_TOL, r), 0);
+    compare_with_eigen(r->m, n, r->Jt, what);
+    assert_int_equal(dhe_svd(r->m, n, r->Jt, s2, U2, V2, ws), 0);
+    int rank = 0;
+    for (int i = 0; i < r->k; i++) rank += s2[i] > DH_RANK_TOL * s2[0] && s2[i] > 0;
+    assert_int_equal(r->rank, rank);
+    assert_int_equal(r->nlost, r->full - rank);
+    assert_int_equal(r->nnull, n - rank);
+    /* the lost directions and null motions: orthonormal, in Eigen's subspace
+     * of the columns from rank on (which they span, but for the lost ones of
+     * a tall J: those are full - rank of its m - rank, a choice) */
+    double gap = 1;
+    if (rank > 0 && rank < r->k) gap = (s2[rank - 1] - s2[rank]) / s2[0];
+    else if (rank > 0) gap = s2[rank - 1] / s2[0];
+    for (int side = 0; side < 2; side++) {
+        int dd = side ? n : r->m, cnt = side ? r->nnull : r->nlost;
+        const double *vec = side ? r->null : r->lost, *Q = side ? V2 : U2;
+        for (int v = 0; v < cnt; v++) {
+            for (int w = 0; w < cnt; w++) {
+                double dv = 0;
+                for (int a = 0; a < dd; a++) dv += vec[v * dd + a] * vec[w * dd + a];
+                assert_near(dv, v == w, 1e-14, what);
+            }
+            double out = 0;
+            for (int a = 0; a < dd; a++) {
+                double pv = 0;
+                for (int c2 = rank; c2 < dd; c2++) {
+                    double pr = 0;
+                    for (int b = 0; b < dd; b++) pr += Q[b * dd + c2] * vec[v * dd + b];
+                    pv += Q[a * dd + c2] * pr;
+                }
+                out = fmax(out, fabs(vec[v * dd + a] - pv));
+            }
+            if (!(out <= 1e-14 / gap + 1e-13)) {
+                print_error("%s: %s %d leaves Eigen's subspace by %g\n", what, side ? "null" : "lost", v, out);
+                fail();
+            }
+        }
+    }
+    return r->singular;
+}
+
+/* every robot in robots/ at every named configuration and at random ones with one or two
+ * joints at zero (the singular sets of the arms pass through such points), every task-row
  * count: the SVDs agree, and dh_rank's rank and counts match Eigen's sigma at the default
  * tolerance */
 static void test_robots(void **state)
@@ -255,58 +303,22 @@ static void test_robots(void **state)
         dh_kin *k = dh_kin_alloc(m);
         dh_rank *r = dh_rank_alloc(n);
         dhe_ws *ws = dhe_ws_alloc(n, DHE_SVD);
-        double J[6 * N], q[N], s2[M], U2[M * M], V2[N * N];
+        double J[6 * N], q[N];
         char what[400];
-        for (int c = 0; c < m->nconfig + 60; c++) {
+        for (int c = 0; c < m->nconfig + 120; c++) {
             if (c < m->nconfig) memcpy(q, m->config_q + (size_t)c * n, sizeof(double) * n);
             else {
                 for (int i = 0; i < n; i++) q[i] = test_uniform(&seed, -M_PI, M_PI);
+                /* one joint at zero, or two (the arms' double singularities, where two
+                 * singular values are rounding) */
                 q[(c - m->nconfig) % n] = 0;
+                if (c & 1) q[(c - m->nconfig + 1 + c / 2) % n] = 0;
             }
             dh_fk(m, q, k);
             dh_jac_tool(m, k, 0, J);
             for (int task = 1; task < 64; task += task < 7 ? 1 : 8) {
                 snprintf(what, sizeof what, "%s config %d task %d", path, c, task);
-                assert_int_equal(dh_rank_eval(J, task, DH_RANK_TOL, r), 0);
-                compare_with_eigen(r->m, n, r->Jt, what);
-                assert_int_equal(dhe_svd(r->m, n, r->Jt, s2, U2, V2, ws), 0);
-                int rank = 0;
-                for (int i = 0; i < r->k; i++) rank += s2[i] > DH_RANK_TOL * s2[0] && s2[i] > 0;
-                assert_int_equal(r->rank, rank);
-                assert_int_equal(r->nlost, r->full - rank);
-                assert_int_equal(r->nnull, n - rank);
-                singular += r->singular;
-                /* the lost directions and null motions: orthonormal, in Eigen's subspace
-                 * of the columns from rank on (which they span, but for the lost ones of
-                 * a tall J: those are full - rank of its m - rank, a choice) */
-                double gap = 1;
-                if (rank > 0 && rank < r->k) gap = (s2[rank - 1] - s2[rank]) / s2[0];
-                else if (rank > 0) gap = s2[rank - 1] / s2[0];
-                for (int side = 0; side < 2; side++) {
-                    int dd = side ? n : r->m, cnt = side ? r->nnull : r->nlost;
-                    const double *vec = side ? r->null : r->lost, *Q = side ? V2 : U2;
-                    for (int v = 0; v < cnt; v++) {
-                        for (int w = 0; w < cnt; w++) {
-                            double dv = 0;
-                            for (int a = 0; a < dd; a++) dv += vec[v * dd + a] * vec[w * dd + a];
-                            assert_near(dv, v == w, 1e-14, what);
-                        }
-                        double out = 0;
-                        for (int a = 0; a < dd; a++) {
-                            double pv = 0;
-                            for (int c2 = rank; c2 < dd; c2++) {
-                                double pr = 0;
-                                for (int b = 0; b < dd; b++) pr += Q[b * dd + c2] * vec[v * dd + b];
-                                pv += Q[a * dd + c2] * pr;
-                            }
-                            out = fmax(out, fabs(vec[v * dd + a] - pv));
-                        }
-                        if (!(out <= 1e-14 / gap + 1e-13)) {
-                            print_error("%s: %s %d leaves Eigen's subspace by %g\n", what, side ? "null" : "lost", v, out);
-                            fail();
-                        }
-                    }
-                }
+                singular += check_rank(J, n, task, r, ws, what);
             }
         }
         dhe_ws_free(ws);
@@ -319,6 +331,36 @@ static void test_robots(void **state)
     assert_true(singular > 100);
 }
 
+/* arm6 at elbow+wrist singularities where two singular values are rounding of 1e-17 and
+ * one was rotated on down to 1e-148: the test for a pair's orthogonality underflowed there,
+ * and its null motion came out a copy of the other */
+static void test_double_singular(void **state)
+{
+    (void)state;
+    static const double qs[3][6] = {
+        { 0.660, 1.644, 0, 0.543, 0, 2.651 },
+        { -2.228, -0.986, 0, 2.574, 0, -3.064 },
+        { 2.511, 2.382, 0, -0.844, 0, 1.827 },
+    };
+    dh_diag d;
+    dh_model *m = dh_load("robots/arm6.dh", &d);
+    assert_non_null(m);
+    dh_kin *k = dh_kin_alloc(m);
+    dh_rank *r = dh_rank_alloc(6);
+    dhe_ws *ws = dhe_ws_alloc(6, DHE_SVD);
+    double J[36];
+    for (int i = 0; i < 3; i++) {
+        dh_fk(m, qs[i], k);
+        dh_jac_tool(m, k, 0, J);
+        assert_int_equal(check_rank(J, 6, DH_TASK_ALL, r, ws, "arm6 elbow+wrist"), 1);
+        assert_int_equal(r->nnull, 2);
+    }
+    dhe_ws_free(ws);
+    dh_rank_free(r);
+    dh_kin_free(k);
+    dh_free(m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -327,6 +369,7 @@ int main(void)
         cmocka_unit_test(test_completion),
         cmocka_unit_test(test_contract),
         cmocka_unit_test(test_robots),
+        cmocka_unit_test(test_double_singular),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -302,16 +302,17 @@ void bench_robot(const dh_model *m)
         add_row(m, "Jacobian", t_dh, t_kdl, kdl ? d.rel() : nan);
     }
     // rank: SVD of a given J (dhsolve: singular values, U, V, rank, null space; KDL svd_eigen_HH
-    // on J, or on J^T when J is wide, which the routine needs: same singular values)
-    {
+    // on J, or on J^T when J is wide, which the routine needs: same singular values); again
+    // at q5 = 0 on the classed six-joint arms (a wrist singularity: U and V both needed)
+    auto bench_rank = [&](const std::vector<double> &Jr, const char *label) {
         int task = DH_TASK_ALL;
-        double t_dh = time_ns([&](int s) { dh_rank_eval(&Js[(size_t)s * 6 * n], task, DH_RANK_TOL, rk); g_sink = rk->sigma[0]; });
+        double t_dh = time_ns([&](int s) { dh_rank_eval(&Jr[(size_t)s * 6 * n], task, DH_RANK_TOL, rk); g_sink = rk->sigma[0]; });
         int rows = n <= 6 ? 6 : n, cols = n <= 6 ? n : 6;
         std::vector<Eigen::MatrixXd> A(NSTATE, Eigen::MatrixXd(rows, cols));
         for (int s = 0; s < NSTATE; s++)
             for (int r = 0; r < 6; r++)
                 for (int c = 0; c < n; c++) {
-                    double v = Js[(size_t)s * 6 * n + r * n + c];
+                    double v = Jr[(size_t)s * 6 * n + r * n + c];
                     if (n <= 6) A[s](r, c) = v; else A[s](c, r) = v;
                 }
         Eigen::MatrixXd Uk(rows, cols), Vk(cols, cols);
@@ -319,13 +320,24 @@ void bench_robot(const dh_model *m)
         double t_kdl = kdl ? time_ns([&](int s) { KDL::svd_eigen_HH(A[s], Uk, Sk, Vk, tmp); g_sink = Sk(0); }) : nan;
         diffacc d;
         for (int s = 0; s < NCHECK && kdl; s++) {
-            dh_rank_eval(&Js[(size_t)s * 6 * n], task, DH_RANK_TOL, rk);
+            dh_rank_eval(&Jr[(size_t)s * 6 * n], task, DH_RANK_TOL, rk);
             KDL::svd_eigen_HH(A[s], Uk, Sk, Vk, tmp);
             std::vector<double> sv(Sk.data(), Sk.data() + cols);
             std::sort(sv.rbegin(), sv.rend());
             for (int i = 0; i < rk->k; i++) d.add(rk->sigma[i], sv[i]);
         }
-        add_row(m, "rank (SVD)", t_dh, t_kdl, kdl ? d.rel() : nan);
+        add_row(m, label, t_dh, t_kdl, kdl ? d.rel() : nan);
+    };
+    bench_rank(Js, "rank (SVD)");
+    if (dh_sing_applies(m)) {
+        std::vector<double> Jw(NSTATE * 6 * n), qs(n);
+        for (int s = 0; s < NSTATE; s++) {
+            std::copy(q(s), q(s) + n, qs.begin());
+            qs[4] = 0;
+            dh_fk(m, qs.data(), k);
+            dh_jac_tool(m, k, 0, &Jw[(size_t)s * 6 * n]);
+        }
+        bench_rank(Jw, "rank, q5 = 0");
     }
 #if HAVE_DYN
     char why[256];
