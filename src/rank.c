@@ -80,7 +80,8 @@ int dh_rank_eval(const double *J, int task, double tol, dh_rank *r)
      * would be the ratio (it printed 5e16 beside a sigma pretty shows as 0) */
     double smin = r->k ? r->sigma[r->k - 1] : 0;
     r->condition = rank < r->full ? INFINITY : smax / smin;
-    if (small && (rank < r->full || nq > m)) dhu_svd_vectors(&st, r->Jt, rank, r->U, r->V);
+    if (small && (rank < r->full || nq > m))
+        dhu_svd_vectors(&st, r->Jt, rank, rank < r->full ? r->U : NULL, r->V);
     for (int i = rank; i < r->full; i++) {
         double *d = r->lost + (size_t)r->nlost++ * m;
         for (int j = 0; j < m; j++) d[j] = r->U[j * m + i];

@@ -207,8 +207,11 @@ int dhu_svd_values(int m, int n, const double *A, double *sigma, dhu_svd_state *
 void dhu_svd_vectors(const dhu_svd_state *st, const double *A, int rank, double *U, double *V)
 {
     int m = st->m, n = st->n, p = st->p, q = st->q, tall = m > n;
-    double *gout = tall ? V : U, *xout = tall ? U : V;
+    double *gout = tall ? V : U, *xout = tall ? U : V, xbuf[DHU_SVD_MAXN * DHU_SVD_MAXN];
+    if (!xout && !gout) return;
+    if (!xout) xout = xbuf;
     xside(st, xout);
+    if (!gout) return;
     /* the other side's first rank columns: (scaled A) times the x side's over sigma,
      * orthogonalised (twice) against those before; the rest complete the basis */
     int have[DHU_SVD_MAXN] = { 0 };

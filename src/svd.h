@@ -35,7 +35,8 @@ int dhu_svd_values(int m, int n, const double *A, double *sigma, dhu_svd_state *
  * columns of the first rank singular values are A v_i / sigma_i (A^T u_i / sigma_i),
  * orthogonalised, and the rest complete the basis. the columns from rank on are as
  * accurate as dhu_svd's (to eps sigma_max / sigma_rank-1: both are the complement of the
- * rows' span); those before rank lose digits as sigma_i / sigma_max falls. */
+ * rows' span); those before rank lose digits as sigma_i / sigma_max falls. U or V may be
+ * NULL. */
 void dhu_svd_vectors(const dhu_svd_state *st, const double *A, int rank, double *U, double *V);
 
 #endif
