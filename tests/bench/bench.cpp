@@ -303,7 +303,8 @@ void bench_robot(const dh_model *m)
     }
     // rank: SVD of a given J (dhsolve: singular values, U, V, rank, null space; KDL svd_eigen_HH
     // on J, or on J^T when J is wide, which the routine needs: same singular values); again
-    // at q5 = 0 on the classed six-joint arms (a wrist singularity: U and V both needed)
+    // at q5 = 0 on the classed six-joint arms (a wrist singularity of the shipped ones: U
+    // and V both needed)
     auto bench_rank = [&](const std::vector<double> &Jr, const char *label) {
         int task = DH_TASK_ALL;
         double t_dh = time_ns([&](int s) { dh_rank_eval(&Jr[(size_t)s * 6 * n], task, DH_RANK_TOL, rk); g_sink = rk->sigma[0]; });
@@ -331,13 +332,17 @@ void bench_robot(const dh_model *m)
     bench_rank(Js, "rank (SVD)");
     if (dh_sing_applies(m)) {
         std::vector<double> Jw(NSTATE * 6 * n), qs(n);
+        bool singular = true;
         for (int s = 0; s < NSTATE; s++) {
             std::copy(q(s), q(s) + n, qs.begin());
             qs[4] = 0;
             dh_fk(m, qs.data(), k);
             dh_jac_tool(m, k, 0, &Jw[(size_t)s * 6 * n]);
+            dh_rank_eval(&Jw[(size_t)s * 6 * n], DH_TASK_ALL, DH_RANK_TOL, rk);
+            singular = singular && rk->singular;
         }
-        bench_rank(Jw, "rank, q5 = 0");
+        // a random six-joint chain is not singular there: no row
+        if (singular) bench_rank(Jw, "rank, q5 = 0");
     }
 #if HAVE_DYN
     char why[256];
