@@ -77,10 +77,16 @@ static inline __attribute__((always_inline)) void jacobi(int p, int q, int w, do
             if (!(g * g > tol2 * a * b)) continue;
             /* the rotation by the smaller angle that makes x_i, x_j orthogonal
              * (Rutishauser): t = tan, zeta = cot(2 angle) */
-            double zeta = (b - a) / (2 * g), t;
-            if (fabs(zeta) > 0x1p500) t = 0.5 / zeta;
-            else t = copysign(1.0, zeta) / (fabs(zeta) + sqrt(1 + zeta * zeta));
-            double c = 1 / sqrt(1 + t * t), s = c * t;
+            double zeta = (b - a) / (2 * g), t, c, s;
+            if (fabs(zeta) > 0x1p500) { t = 0.5 / zeta; c = 1; s = t; }
+            else {
+                /* with r = sqrt(1 + zeta^2), D = |zeta| + r: t = 1/D and 1 + t^2 =
+                 * 2 r / D, so s = 1 / sqrt(2 r D) and c = D s: one division fewer */
+                double r = sqrt(1 + zeta * zeta), D = fabs(zeta) + r, is = 1 / sqrt(2 * r * D);
+                s = copysign(is, zeta);
+                c = D * is;
+                t = copysign(2 * r * is * is, zeta);
+            }
             rot(xi, xj, w, c, s);
             /* the norms move by t g; the one that shrinks loses digits when it shrinks
              * far, so that one is summed again */
