@@ -99,11 +99,11 @@ static inline __attribute__((always_inline)) void jacobi(int p, int q, int w, do
     }
 }
 
-/* v (d) orthogonalised twice against the columns of Q (d x d, row-major) flagged in have,
- * normalised, into column j */
-static void put_orth(int d, double *Q, int *have, double *v, int j)
+/* v (d) orthogonalised against the columns of Q (d x d, row-major) flagged in have (passes
+ * times), normalised, into column j */
+static void put_orth(int d, double *Q, int *have, double *v, int j, int passes)
 {
-    for (int pass = 0; pass < 2; pass++)
+    for (int pass = 0; pass < passes; pass++)
         for (int c = 0; c < d; c++) {
             if (!have[c]) continue;
             double pr = 0;
@@ -131,7 +131,7 @@ static void complete(int d, double *Q, int *have)
         }
         double v[DHU_SVD_MAXN] = { 0 };
         v[best] = 1;
-        put_orth(d, Q, have, v, j);
+        put_orth(d, Q, have, v, j, 2);
     }
 }
 
@@ -219,7 +219,8 @@ void dhu_svd_vectors(const dhu_svd_state *st, const double *A, int rank, double 
     xside(st, xout);
     if (!gout) return;
     /* the other side's first rank columns: (scaled A) times the x side's over sigma,
-     * orthogonalised (twice) against those before; the rest complete the basis */
+     * orthogonalised against those before (once: they are orthogonal to eps sigma_max /
+     * sigma already, so one pass leaves rounding); the rest complete the basis */
     int have[DHU_SVD_MAXN] = { 0 };
     for (int j = 0; j < rank && j < p; j++) {
         double sj = st->s[st->perm[j]];
@@ -230,7 +231,7 @@ void dhu_svd_vectors(const dhu_svd_state *st, const double *A, int rank, double 
             for (int c = 0; c < q; c++) sum += (tall ? A[c * n + r] : A[r * n + c]) * xout[c * q + j];
             g[r] = sum * st->scale / sj;
         }
-        put_orth(p, gout, have, g, j);
+        put_orth(p, gout, have, g, j, 1);
     }
     complete(p, gout, have);
 }

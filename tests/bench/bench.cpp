@@ -484,8 +484,9 @@ void print_growth(const std::vector<int> &ns)
     for (int n : ns) printf(" %18d", n);
     printf("\n");
     std::vector<std::string> ops;
+    // the chains' operations only (rank at q5 = 0 is the shipped arms')
     for (const row &r : g_rows)
-        if (std::find(ops.begin(), ops.end(), r.op) == ops.end()) ops.push_back(r.op);
+        if (r.robot.rfind("chain", 0) == 0 && std::find(ops.begin(), ops.end(), r.op) == ops.end()) ops.push_back(r.op);
     for (const std::string &op : ops) {
         printf("%-12s", op.c_str());
         for (int n : ns) {
