@@ -357,6 +357,14 @@ static void set_option(options *o, const opt_spec *s, const char *v)
     }
 }
 
+/* what parse_options allocated */
+static void free_options(options *o)
+{
+    free(o->values);
+    free(o->ranges);
+    free(o->sym_params);
+}
+
 static void parse_options(int argc, char **argv, options *o)
 {
     memset(o, 0, sizeof *o);
@@ -917,7 +925,7 @@ int main(int argc, char **argv)
         flush_out(&fout);
         dh_out_free(&fout);
         if (st) fprintf(stderr, "%s\n", fc.err);
-        free(o.values); free(o.ranges);
+        free_options(&o);
         return st;
     }
     dh_model *m = load_robot(o.robot, v->warnings);
@@ -953,7 +961,7 @@ int main(int argc, char **argv)
     flush_out(&out);
     dh_out_free(&out);
     teardown(&c);
-    free(o.values); free(o.ranges); free(o.sym_params);
+    free_options(&o);
     dh_free(m);
     return status;
 }
