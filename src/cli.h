@@ -44,6 +44,7 @@ typedef struct {
     int track, wrap;        /* --track: the nearest branch each record; --wrap: every turn */
     double jump;            /* --track: a larger step is reported (0: default) */
     const char *from;       /* --track: the named configuration it starts from */
+    int jobs;               /* --jobs: worker threads (0: the cores; jobs.c) */
     /* LCM (lcmio.c, verbs_serve.c) */
     int lcm, quiet;         /* --lcm: publish every record; --quiet: not on stdout */
     const char *lcm_url;    /* NULL: $LCM_DEFAULT_URL, else LCM's default */

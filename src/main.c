@@ -1,5 +1,6 @@
 /* main.c - the command line: options, verbs, the stream.  the only file that prints
  * diagnostics or exits. */
+#include "jobs.h"
 #include "kin.h"
 #include "lcmio.h"
 #include "model.h"
@@ -117,6 +118,7 @@ static int help(void)
          "      --range qI=LO:HI  scan: range of coordinate I (default its limits)\n"
          "      --singular-only   scan: only the singular samples (rank < full at --tol)\n"
          "      --unbuffered   flush every record\n"
+         "  -j, --jobs N       records on N threads, output as with 1 (default 1; 0: every core)\n"
          "      --lcm[=URL]    publish every record on LCM as well (default $LCM_DEFAULT_URL)\n"
          "      --channel CH   LCM channel of the results (default DHSOLVE_<VERB>)\n"
          "      --rate HZ      publish at most HZ records a second\n"
@@ -237,6 +239,7 @@ static const opt_spec opt_table[] = {
     { "--wrap", NULL, K_FLAG, F(wrap), OPT_IK, NULL, NULL, 0, 0, NULL },
     { "--jump", NULL, K_POSITIVE, F(jump), OPT_IK, NULL, NULL, 0, 0, NULL },
     { "--from", NULL, K_STRING, F(from), OPT_IK, NULL, NULL, 0, 0, NULL },
+    { "--jobs", "-j", K_WHOLE, F(jobs), 0, NULL, NULL, 0, 1024, NULL },
 };
 #undef F
 #define NOPTS (sizeof opt_table / sizeof opt_table[0])
@@ -331,6 +334,7 @@ static void parse_options(int argc, char **argv, options *o)
     o->tol = DH_RANK_TOL;
     o->restarts = -1;
     o->seed = -1;
+    o->jobs = 1;
     o->values = calloc((size_t)argc, sizeof *o->values);
     o->ranges = calloc((size_t)argc, sizeof *o->ranges);
     if (!o->values || !o->ranges) die(EXIT_SYSTEM, "out of memory");
@@ -520,16 +524,24 @@ typedef struct {
     int seen_line;          /* a line of stdin that is not blank was read */
 } stream;
 
-static stream S;
+/* each --jobs worker has its own (jobs.c) */
+static _Thread_local stream S;
+
+/* --jobs: a worker's messages go to its block, not stderr */
+static _Thread_local void (*msg_sink)(void *arg, const char *fmt, va_list ap);
+static _Thread_local void *msg_arg;
 
 /* a message about one record: the records before it reach stdout first, so a reader of
  * both streams sees them in order */
 static void record_msg(ctx *c, const char *fmt, ...)
 {
-    flush_out(c->out);
     va_list ap;
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    if (msg_sink) msg_sink(msg_arg, fmt, ap);
+    else {
+        flush_out(c->out);
+        vfprintf(stderr, fmt, ap);
+    }
     va_end(ap);
 }
 
@@ -844,6 +856,39 @@ static void teardown(ctx *c)
     free(S.rec); free(S.raw); free(S.deg); free(S.conv);
 }
 
+/* ---- --jobs (jobs.c): the stream's pieces for its workers ---- */
+
+static void jobs_setup(ctx *c, const verb *v) { setup(c, v, NULL); }
+static void jobs_teardown(ctx *c) { teardown(c); }
+static void jobs_sink(void (*fn)(void *, const char *, va_list), void *arg) { msg_sink = fn; msg_arg = arg; }
+static unsigned jobs_once(void) { return (unsigned)S.parse_warned | (unsigned)S.deg_warned << 1; }
+static void jobs_clear_once(void) { S.parse_warned = S.deg_warned = 0; }
+
+/* --jobs N > 1 for verbs whose records are independent; the others keep state from
+ * record to record (or run alone), so they refuse rather than differ from --jobs 1 */
+static int jobs_for(const options *o, const verb *v, const verb *target)
+{
+    int n = jobs_count(o->jobs);
+    if (n == 1) return 1;
+    const char *why = NULL;
+    if (target || v == &verb_serve) why = "serve answers one request at a time";
+    else if (o->lcm) why = "--lcm publishes from one thread";
+    else if (v == &verb_observe) why = "observe carries its estimate from record to record";
+    else if (v == &verb_ik && o->track) why = "ik --track starts each record from the last answer";
+    else if (v->run && v != &verb_scan && v != &verb_regress) why = "its records are made in sequence";
+    if (why) usage_error("--jobs does not apply to %s: %s", v->name, why);
+    static const jobs_api api = {
+        .setup = jobs_setup, .teardown = jobs_teardown, .line = parse_and_run, .header = header_hook,
+        .where = stdin_where, .sink = jobs_sink, .once = jobs_once, .clear_once = jobs_clear_once,
+        .flush = flush_out, .die = die, .stop = &stop_signal,
+    };
+    static jobs_api a;
+    a = api;
+    a.v = v;
+    jobs_init(&a);
+    return n;
+}
+
 int main(int argc, char **argv)
 {
     hold_standard_fds();
@@ -866,6 +911,8 @@ int main(int argc, char **argv)
         o.lcm = 1;
     }
     check_options(&o, v, target);
+    int njobs = jobs_for(&o, v, target);
+    o.jobs = njobs;
     if (o.format < 0) o.format = isatty(STDOUT_FILENO) ? DH_PRETTY : DH_PLAIN;
 
     dh_model *m = load_robot(o.robot, v->warnings);
@@ -894,7 +941,7 @@ int main(int argc, char **argv)
         if (!line) die(EXIT_SYSTEM, "out of memory");
         status = parse_and_run(&c, line, len, "command line", NULL) ? EXIT_RECORD : 0;
         free(line);
-    } else if (streams) status = stream_stdin(&c);
+    } else if (streams) status = njobs > 1 ? jobs_stream(&c, njobs) : stream_stdin(&c);
     if (stop_signal && status < EXIT_SIGNAL) status = EXIT_SIGNAL + stop_signal;
     if (c.soft_failed && !status) status = EXIT_RECORD;
     flush_out(&out);

@@ -63,6 +63,7 @@ static int put(dh_out *o, const char *s, size_t n)
 static int puts_(dh_out *o, const char *s) { return put(o, s, strlen(s)); }
 
 int dh_out_text(dh_out *o, const char *s) { return puts_(o, s) ? DH_OUT_NOMEM : 0; }
+int dh_out_bytes(dh_out *o, const char *s, size_t n) { return put(o, s, n) ? DH_OUT_NOMEM : 0; }
 
 int dh_out_printf(dh_out *o, const char *fmt, ...)
 {
@@ -384,7 +385,8 @@ int dh_out_end_record(dh_out *o)
     }
     o->done = o->len;
     o->ends[o->nends++] = o->done;
-    return o->unbuffered || o->done >= DH_OUT_CHUNK ? dh_out_flush(o) : 0;
+    /* fd < 0: a buffer of records that another writes (--jobs) */
+    return o->fd >= 0 && (o->unbuffered || o->done >= DH_OUT_CHUNK) ? dh_out_flush(o) : 0;
 }
 
 /* a write that failed after `wrote` bytes of the whole records: a regular file is cut

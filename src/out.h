@@ -76,6 +76,7 @@ int dh_out_record_echo(dh_out *o, const dh_item *in, int nin, const dh_item *ite
 /* text of a record in the making (info): raw, printf-like, a json string (escaped), a
  * number (json: null when not finite); then end it */
 int dh_out_text(dh_out *o, const char *s);
+int dh_out_bytes(dh_out *o, const char *s, size_t n);
 int dh_out_printf(dh_out *o, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 int dh_out_json_string(dh_out *o, const char *s);
 int dh_out_number(dh_out *o, double x);

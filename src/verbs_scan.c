@@ -1,6 +1,7 @@
 /* verbs_scan.c - scan: samples of the configuration space with manipulability,
  * sigma_min, rank, class of singularity and tool position. */
 #include "cli.h"
+#include "jobs.h"
 #include "ik.h"
 #include "numio.h"
 #include "records.h"
@@ -18,6 +19,10 @@ typedef struct dh_ws_scan {
     int nvary;
     long long total;
     double L;
+    int classes, task;
+    /* the random sequence: its state before sample `at` (a --jobs worker skips ahead) */
+    unsigned long long rng;
+    long long at;
 } scan_ws;
 
 /* "q2=-1:1" or "q2=0.5"; returns the coordinate (0-based) or -1 */
@@ -98,6 +103,10 @@ static int setup_scan(ctx *c)
         w->total = (long long)llround(t);
     } else w->total = o->samples > 0 ? o->samples : 1000;
     if (w->nvary == 0) w->total = 1;    /* nothing varies: the one configuration */
+    w->task = o->task ? o->task : m->task;
+    w->classes = dh_sing_applies(m) && w->task == DH_TASK_ALL;
+    w->rng = o->seed >= 0 ? (unsigned long long)o->seed : 1;
+    w->at = 0;
     return 0;
 }
 
@@ -113,59 +122,72 @@ static void progress(long long s, long long total, int *shown)
     fflush(stderr);
 }
 
-static int run_scan(ctx *c)
+/* sample s (0-based) and its record through c->emit; 0, or an exit status with c->err */
+static int scan_sample(ctx *c, long long s)
 {
     const dh_model *m = c->m;
     const options *o = c->o;
     scan_ws *w = c->scan;
-    int n = m->nq, task = o->task ? o->task : m->task;
-    int classes = dh_sing_applies(m) && task == DH_TASK_ALL;
-    unsigned long long rng = o->seed >= 0 ? (unsigned long long)o->seed : 1;
+    int n = m->nq, task = w->task;
+    if (o->grid > 0) {
+        /* the first varying coordinate changes slowest */
+        long long idx = s;
+        for (int i = n - 1; i >= 0; i--) {
+            if (!w->vary[i]) { w->q[i] = w->base[i]; continue; }
+            long g = o->grid;
+            long k = (long)(idx % g);
+            idx /= g;
+            w->q[i] = g == 1 ? (w->lo[i] + w->hi[i]) / 2 : w->lo[i] + (w->hi[i] - w->lo[i]) * (double)k / (double)(g - 1);
+        }
+    } else {
+        /* nvary numbers a sample, so sample s starts after s * nvary of them whatever
+         * the thread: the samples do not depend on --jobs */
+        if (w->at > s) { w->rng = o->seed >= 0 ? (unsigned long long)o->seed : 1; w->at = 0; }
+        for (; w->at < s; w->at++)
+            for (int i = 0; i < w->nvary; i++) dhu_rand(&w->rng);
+        for (int i = 0; i < n; i++)
+            w->q[i] = w->vary[i] ? w->lo[i] + (w->hi[i] - w->lo[i]) * dhu_rand(&w->rng) : w->base[i];
+        w->at = s + 1;
+    }
+    dh_fk(m, w->q, c->k);
+    dh_jac_tool(m, c->k, 0, c->J);
+    dh_rank *r = c->r;
+    if (dh_rank_eval(c->J, task, o->tol, r)) {
+        snprintf(c->err, sizeof c->err, "sample %lld: the Jacobian is not finite", s + 1);
+        return EXIT_RECORD;
+    }
+    if (o->singular_only && !r->singular) return 0;
+    int bits = 0;
+    if (r->singular) {
+        if (w->classes) {
+            double meas[3];
+            dh_sing_measures(m, c->k, w->L, meas);
+            bits = dh_sing_class(meas, r->full - r->rank);
+        } else bits = DH_SING_OTHER;
+    }
+    dh_item it[8];
+    int k = 0;
+    it[k++] = (dh_item){ .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = w->q };
+    it[k++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
+    it[k++] = (dh_item){ .key = "sigma_min", .kind = DH_ITEM_NUMBER, .x = r->k ? r->sigma[r->k - 1] : 0 };
+    it[k++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
+    it[k++] = (dh_item){ .key = "class", .kind = DH_ITEM_INT, .i = bits };
+    it[k++] = (dh_item){ .key = "singularity", .kind = DH_ITEM_STRING, .s = dh_sing_name(bits) };
+    it[k++] = (dh_item){ .key = "p", .kind = DH_ITEM_VECTOR, .cols = 3, .v = c->k->tool.p };
+    char where[40];
+    snprintf(where, sizeof where, "sample %lld", s + 1);
+    return c->emit(c, it, k, where);
+}
+
+static int run_scan(ctx *c)
+{
+    scan_ws *w = c->scan;
+    /* --jobs: blocks of samples on the workers, no progress bar */
+    if (c->o->jobs > 1) return jobs_samples(c, c->o->jobs, w->total, scan_sample);
     int tty = isatty(STDERR_FILENO), shown = -1;
     for (long long s = 0; s < w->total; s++) {
         if (tty) progress(s, w->total, &shown);
-        if (o->grid > 0) {
-            /* the first varying coordinate changes slowest */
-            long long idx = s;
-            for (int i = n - 1; i >= 0; i--) {
-                if (!w->vary[i]) { w->q[i] = w->base[i]; continue; }
-                long g = o->grid;
-                long k = (long)(idx % g);
-                idx /= g;
-                w->q[i] = g == 1 ? (w->lo[i] + w->hi[i]) / 2 : w->lo[i] + (w->hi[i] - w->lo[i]) * (double)k / (double)(g - 1);
-            }
-        } else
-            for (int i = 0; i < n; i++)
-                w->q[i] = w->vary[i] ? w->lo[i] + (w->hi[i] - w->lo[i]) * dhu_rand(&rng) : w->base[i];
-        dh_fk(m, w->q, c->k);
-        dh_jac_tool(m, c->k, 0, c->J);
-        dh_rank *r = c->r;
-        if (dh_rank_eval(c->J, task, o->tol, r)) {
-            if (tty) fputs("\r\033[K", stderr);
-            snprintf(c->err, sizeof c->err, "sample %lld: the Jacobian is not finite", s + 1);
-            return EXIT_RECORD;
-        }
-        if (o->singular_only && !r->singular) continue;
-        int bits = 0;
-        if (r->singular) {
-            if (classes) {
-                double meas[3];
-                dh_sing_measures(m, c->k, w->L, meas);
-                bits = dh_sing_class(meas, r->full - r->rank);
-            } else bits = DH_SING_OTHER;
-        }
-        dh_item it[8];
-        int k = 0;
-        it[k++] = (dh_item){ .key = "q", .kind = DH_ITEM_VECTOR, .cols = n, .v = w->q };
-        it[k++] = (dh_item){ .key = "manipulability", .kind = DH_ITEM_NUMBER, .x = r->manipulability };
-        it[k++] = (dh_item){ .key = "sigma_min", .kind = DH_ITEM_NUMBER, .x = r->k ? r->sigma[r->k - 1] : 0 };
-        it[k++] = (dh_item){ .key = "rank", .kind = DH_ITEM_INT, .i = r->rank };
-        it[k++] = (dh_item){ .key = "class", .kind = DH_ITEM_INT, .i = bits };
-        it[k++] = (dh_item){ .key = "singularity", .kind = DH_ITEM_STRING, .s = dh_sing_name(bits) };
-        it[k++] = (dh_item){ .key = "p", .kind = DH_ITEM_VECTOR, .cols = 3, .v = c->k->tool.p };
-        char where[40];
-        snprintf(where, sizeof where, "sample %lld", s + 1);
-        int st = c->emit(c, it, k, where);
+        int st = scan_sample(c, s);
         if (st) {
             if (tty) fputs("\r\033[K", stderr);
             return st;
