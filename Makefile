@@ -130,6 +130,7 @@ bench: $(BIN) $(BUILD)/bench/bench $(BUILD)/bench/ik_all
 	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/stream.sh
 	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/parallel.sh
 	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/ik_all.sh
+	DHSOLVE=./$(BIN) BUILD=$(BUILD) BENCH_QUICK=$(BENCH_QUICK) sh tests/bench/jobs.sh
 
 # ik --all against the numeric ik, in process (tests/bench/ik_all.sh runs it)
 $(BUILD)/bench/ik_all: tests/bench/ik_all.c $(LIB)
