@@ -424,7 +424,8 @@ static int run(ctx *c, int njobs, long long nblocks, int (*sample)(ctx *, long l
             if (sample) snprintf(c->err, sizeof c->err, "%s", s->err);
             end = sample || !c->o->keep_going;
         }
-        if (s->read_errno) {
+        /* a read error after a record that ends the stream is never met, as with one thread */
+        if (s->read_errno && !end) {
             api->flush(c->out);
             errno = s->read_errno;
             api->die(EXIT_SYSTEM, "<stdin>: read error: %s", strerror(errno));

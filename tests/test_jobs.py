@@ -139,6 +139,14 @@ tap.equal(got, (0, b"", b""), "no input: nothing, status 0")
 got, ref = run(["fk", "ur5"], n6, 0), run(["fk", "ur5"], n6, 1)
 tap.check(got == ref, "--jobs 0 (every core) = --jobs 1")
 
+# a read error (stdin a directory): the message and status 2, as with one thread
+fd = os.open(".", os.O_RDONLY)
+res = [subprocess.run([D, "fk", "ur5", "--jobs", str(j)], stdin=fd, capture_output=True, env=ENV) for j in (1, 2)]
+os.close(fd)
+tap.check(res[0].returncode == 2 and b"read error" in res[0].stderr and
+          [(r.returncode, r.stdout, r.stderr) for r in res[1:]] == [(res[0].returncode, res[0].stdout, res[0].stderr)],
+          "a read error: --jobs 2 = --jobs 1 (status 2, '<stdin>: read error')", repr([r.stderr for r in res]))
+
 # ---- scan: its random sequence split exactly ----
 for args in (["--samples", "3000"], ["--samples", "2500", "--seed", "99"], ["--grid", "5"],
              ["--samples", "3000", "--singular-only", "--tol", "0.05"], ["qz", "--range", "q2=-1:1", "--range", "q3=0:3", "--samples", "777"]):

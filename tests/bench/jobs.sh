@@ -21,7 +21,7 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 "$DHSOLVE" fk "$ROBOT" < "$tmp/q.rank" | head -n $((N / 20)) > "$tmp/q.ik"
 : > "$tmp/q.scan"
 
-# label input cmd...: best of 3 wall and its CPU; the output of the run into $tmp/out
+# input cmd...: best of 3 wall and its CPU; the output of the run into $tmp/out
 best() {
     in=$1
     shift
@@ -42,15 +42,16 @@ for verb in "rank" "dyn --christoffel" "ik" "scan --samples $N"; do
     name=${verb%% *}
     set -- $verb
     shift
+    label="$name${*:+ $*}"
     best "$tmp/q.$name" "$DHSOLVE" "$name" "$ROBOT" "$@" --jobs 1
     w1=$bw c1=$bc
     cp "$tmp/out" "$tmp/serial"
-    printf '  %-46s %8.3f %8.3f %8s %8s\n' "$name $* --jobs 1 ($(wc -l < "$tmp/serial") records)" "$w1" "$c1" "1.00x" "-"
+    printf '  %-46s %8.3f %8.3f %8s %8s\n' "$label --jobs 1 ($(wc -l < "$tmp/serial") records)" "$w1" "$c1" "1.00x" "-"
     j=2
     while [ "$j" -le "$CORES" ]; do
         best "$tmp/q.$name" "$DHSOLVE" "$name" "$ROBOT" "$@" --jobs "$j"
         if cmp -s "$tmp/out" "$tmp/serial"; then same="identical"; else same="DIFFERS"; fi
-        awk -v l="$name $* --jobs $j" -v w="$bw" -v c="$bc" -v w1="$w1" -v c1="$c1" -v s="$same" \
+        awk -v l="$label --jobs $j" -v w="$bw" -v c="$bc" -v w1="$w1" -v c1="$c1" -v s="$same" \
             'BEGIN { printf "  %-46s %8.3f %8.3f %7.2fx %+7.1f%%  %s\n", l, w, c, w1 / w, 100 * (c / c1 - 1), s }'
         j=$((j + 1))
     done
