@@ -138,11 +138,10 @@ static void tag_once(slot *s, int m0, unsigned before, unsigned after)
         if (said & bit) s->msg[m0++].once = bit;
 }
 
-static void run_lines(jobs *J, ctx *c, slot *s)
+static void run_lines(ctx *c, slot *s)
 {
     const options *o = c->o;
     char where[64];
-    (void)J;
     for (int i = 0; i < s->n; i++) {
         api->where(where, s->lineno[i]);
         int bad, blank = 0, m0 = s->nmsg;
@@ -197,7 +196,7 @@ static void *worker(void *arg)
         api->clear_once();
         api->sink(slot_msg, s);
         if (J->sample) run_samples(J, &w, s);
-        else run_lines(J, &w, s);
+        else run_lines(&w, s);
         s->soft = w.soft_failed;
         api->sink(discard_msg, NULL);
 
