@@ -964,6 +964,7 @@ int main(int argc, char **argv)
 
     /* import reads its own kind of file: no robot */
     if (v->file) {
+        if (o.jobs != 1) usage_error("--jobs does not apply to %s: it reads one file", v->name);
         ctx fc = { .o = &o };
         dh_out fout;
         dh_out_init(&fout, STDOUT_FILENO, o.format);

@@ -308,6 +308,7 @@ cmd | - | import tests/bad/urdf_overflow_bad.urdf | 3 | tests/bad/urdf_overflow_
 cmd | - | import tests/bad/nosuch.urdf | 2 | dhsolve: tests/bad/nosuch.urdf: No such file or directory
 cmd | - | import tests/bad | 2 | dhsolve: tests/bad: read error
 cmd | - | import tests/bad/urdf_tree_bad.urdf --convention craig | 2 | dhsolve: --convention must be 'standard' or 'modified', not 'craig'\nTry 'dhsolve --help' for more information.
+cmd | - | import tests/urdf/ur5.urdf --jobs 2 | 2 | dhsolve: --jobs does not apply to import: it reads one file\nTry 'dhsolve --help' for more information.
 cmd | - | fk robots/ur5.dh 0 0 0 0 0 0 --tree | 2 | dhsolve: --tree applies to urdf only\nTry 'dhsolve --help' for more information.
 cmd | - | urdf robots/ur5.dh --tip a | 2 | dhsolve: --tip applies to import only\nTry 'dhsolve --help' for more information.
 cmd | - | urdf robots/planar2-remote.dh | 3 | robots/planar2-remote.dh:30: link 2 couples several coordinates, which URDF cannot express (a joint follows one other joint only); --tree writes it as an independent joint
