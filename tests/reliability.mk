@@ -13,7 +13,7 @@ FUZZ_SAN      := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recov
 FUZZ_CFLAGS   := -std=c11 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -g -O1 -MMD -MP $(FUZZ_SAN) -Isrc
 FUZZ_CXXFLAGS := -std=c++17 -g -O1 -MMD -MP $(FUZZ_SAN) -isystem /usr/include/eigen3
 # the modules a target reaches: the parser and compiler, the records, the kernels they feed
-FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile model records kin rank numio la_eigen)
+FUZZ_OBJ      := $(patsubst %,$(FUZZ_BUILD)/%.o,robotfile model records kin rank svd out numio la_eigen)
 FUZZ_BIN      := $(patsubst tests/fuzz/fuzz_%.c,$(FUZZ_BUILD)/fuzz_%,$(wildcard tests/fuzz/fuzz_*.c))
 # the LCM packet check (fuzz_lcm) also needs the LCM edge and the generated message code
 FUZZ_LCM_OBJ  := $(FUZZ_BUILD)/lcmio.o $(FUZZ_BUILD)/udpm_recv.o $(LCM_TYPES:src/%.lcm=$(FUZZ_BUILD)/gen/%.o)
@@ -43,7 +43,7 @@ $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJ)
 	$(FUZZ_CXX) -fsanitize=fuzzer,address,undefined $@.o $(FUZZ_OBJ) $(FUZZ_LIBS) -o $@ -lm
 
 # URDF import (fuzz_urdf): urdfdom through the shim, the DH frames, the writer
-FUZZ_URDF_OBJ := $(patsubst %,$(FUZZ_BUILD)/%.o,urdf_io urdf_in urdf_out out)
+FUZZ_URDF_OBJ := $(patsubst %,$(FUZZ_BUILD)/%.o,urdf_io urdf_in urdf_out)
 $(FUZZ_BUILD)/fuzz_urdf: $(FUZZ_URDF_OBJ)
 $(FUZZ_BUILD)/fuzz_urdf: FUZZ_LIBS = $(FUZZ_URDF_OBJ) $(URDF_LIBS)
 
