@@ -1,29 +1,14 @@
-"""dhtap.py - TAP lines and a dhsolve runner for the python tests of draw and the pose forms.
-
-check(ok, desc, detail) prints "ok N - desc" or "not ok N - desc" and the detail as "#"
-lines; skip(desc, why) a "# SKIP" line; done() the plan and the exit status.
+"""dhtap.py - a dhsolve runner for the python tests of draw and the pose forms, with
+tests/tap.py's check, skip and done (the one TAP helper of the python tests).
 """
 import os
 import subprocess
 import sys
 
+import tap
+from tap import check, skip  # noqa: F401  (re-exported for the tests)
+
 DHSOLVE = os.environ.get('DHSOLVE', './dhsolve')
-_n = [0, 0]     # tests, failures
-
-
-def check(ok, desc, detail=''):
-    _n[0] += 1
-    print('%s %d - %s' % ('ok' if ok else 'not ok', _n[0], desc))
-    if not ok:
-        _n[1] += 1
-        for line in str(detail).splitlines()[:12]:
-            print('#   ' + line)
-    sys.stdout.flush()
-
-
-def skip(desc, why):
-    _n[0] += 1
-    print('ok %d - %s # SKIP %s' % (_n[0], desc, why))
 
 
 def run(args, stdin=''):
@@ -33,5 +18,4 @@ def run(args, stdin=''):
 
 
 def done():
-    print('1..%d' % _n[0])
-    sys.exit(1 if _n[1] else 0)
+    sys.exit(tap.done())

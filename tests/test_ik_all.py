@@ -13,11 +13,14 @@ import math
 import os
 import random
 import subprocess
+import sys
 import tempfile
+
+import tap
+from tap import check
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.abspath(os.environ.get("DHSOLVE", os.path.join(ROOT, "dhsolve")))
-n = 0
 
 
 def run(args, stdin=None):
@@ -25,12 +28,6 @@ def run(args, stdin=None):
                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def check(cond, what, detail=""):
-    global n
-    n += 1
-    print(("ok" if cond else "not ok") + f" {n} - {what}")
-    if not cond and detail:
-        print("# " + str(detail).replace("\n", "\n# "))
 
 
 # ---- an independent forward kinematics: standard DH, Rz(theta) Tz(d) Tx(a) Rx(alpha) ----
@@ -258,4 +255,4 @@ for args, says in [(["--all", "--track"], "not both"), (["--wrap"], "--wrap appl
     check(r.returncode == 2 and says in r.stderr, f"ik {' '.join(args)}: usage error", r.stderr)
 r = run(["fk", "robots/ur5.dh", "--track"], "")
 check(r.returncode == 2 and "--track applies to ik only" in r.stderr, "fk --track: does not apply", r.stderr)
-print(f"1..{n}")
+sys.exit(tap.done())

@@ -16,26 +16,14 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, '..')
 sys.path.insert(0, os.path.join(ROOT, 'scripts'))
 import closed_forms as cf  # noqa: E402
+import tap  # noqa: E402
 
 DHSOLVE = os.environ.get('DHSOLVE', './dhsolve')
 ROBOTS = os.path.join(ROOT, 'robots')
 KIN = ('ppp', 'planar2', 'planar2-remote', 'fivebar', 'fivebar-decoupled', 'arm6')
 DYN = ('ppp', 'planar2', 'planar2-remote', 'fivebar', 'fivebar-decoupled')
 
-n_test = 0
-n_fail = 0
-
-
-def ok(cond, what, detail=''):
-    global n_test, n_fail
-    n_test += 1
-    if not cond:
-        n_fail += 1
-        print('not ok %d - %s' % (n_test, what))
-        for line in str(detail).splitlines()[:12]:
-            print('#   ' + line)
-    else:
-        print('ok %d - %s' % (n_test, what))
+ok = tap.check
 
 
 def run(*args, stdin=None):
@@ -303,5 +291,4 @@ if __name__ == '__main__':
             t()
         except Exception as e:  # a crash of one group is one failure, the others still run
             ok(False, '%s raised %r' % (t.__name__, e))
-    print('1..%d' % n_test)
-    sys.exit(1 if n_fail else 0)
+    sys.exit(tap.done())
