@@ -319,15 +319,14 @@ static int write_file(ctx *cx, const cmodel *c, const double *p, const int *swit
     return 0;
 }
 
-/* A x = b in place for the normal matrices (n up to 4 per link + 12): LDLT through the
- * shim, its storage made per call (a run solves a few thousand systems, never one a record) */
-static int spd_solve(int n, const double *A, double *b)
+/* A x = b in place for the normal matrices (n up to 4 per link + 12) by the shim's LDLT;
+ * ws from spd_ws(n), made once for a run of solves of one size */
+static dhe_ws *spd_ws(int n) { return n > DHE_SMALL ? dhe_ws_alloc(n, DHE_SPD) : NULL; }
+
+static int spd_solve(int n, const double *A, double *b, dhe_ws *ws)
 {
-    dhe_ws *ws = n > DHE_SMALL ? dhe_ws_alloc(n, DHE_SPD) : NULL;
     if (n > DHE_SMALL && !ws) return 1;
-    int rc = dhe_spd_solve(n, A, b, b, ws);
-    dhe_ws_free(ws);
-    return rc;
+    return dhe_spd_solve(n, A, b, b, ws);
 }
 
 /* levenberg-marquardt over the parameters idx (nf) from p; returns the cost at the end,
@@ -338,6 +337,7 @@ static double lm(const cmodel *cm, double *p, double *pt, const samples *fit, co
     const cmodel c = *cm;
     int np = c.np;
     double f = cost(&c, p, fit, r), lam = 1e-3;
+    dhe_ws *ws = spd_ws(nf);
     for (int it = 0; it < 200 && f > 0; it++) {
         jacobian(&c, p, fit, idx, nf, J);
         normal(M, nf, J, r, N, g);
@@ -347,7 +347,7 @@ static double lm(const cmodel *cm, double *p, double *pt, const samples *fit, co
             for (int a = 0; a < nf; a++) A[a * nf + a] += lam * (N[a * nf + a] > 0 ? N[a * nf + a] : 1);
             double st[4 * DH_MAX_LINKS + 12];
             for (int a = 0; a < nf; a++) st[a] = -g[a];
-            if (spd_solve(nf, A, st)) { lam *= 10; continue; }
+            if (spd_solve(nf, A, st, ws)) { lam *= 10; continue; }
             memcpy(pt, p, sizeof(double) * np);
             double dn = 0, pn = 0;
             for (int a = 0; a < nf; a++) { pt[idx[a]] += st[a]; dn += st[a] * st[a]; pn += p[idx[a]] * p[idx[a]]; }
@@ -366,6 +366,7 @@ static double lm(const cmodel *cm, double *p, double *pt, const samples *fit, co
         }
         if (!ok) break;
     }
+    dhe_ws_free(ws);
     return f;
 }
 
@@ -502,7 +503,7 @@ static int run_calib(ctx *cx)
     int *free_ = calloc(np, sizeof *free_), *idx = calloc(np, sizeof *idx), *perm = calloc(np, sizeof *perm);
     int *unid = calloc(np, sizeof *unid), *switched = calloc(L, sizeof *switched), *moved = calloc(np, sizeof *moved);
     double *p = calloc(np, sizeof *p), *pt = calloc(np, sizeof *pt), *sig = calloc(np, sizeof *sig);
-    double *J = NULL, *r = NULL, *N = NULL, *A = NULL, *g = NULL, *Nc = NULL;
+    double *J = NULL, *r = NULL, *N = NULL, *A = NULL, *g = NULL;
     if (!c.hayati || !c.nom || !c.v || !free_ || !idx || !perm || !unid || !switched || !moved || !p || !pt || !sig) goto nomem;
 
     /* nominal parameters; links whose z axis is (nearly) parallel to the previous one become
@@ -555,9 +556,8 @@ static int run_calib(ctx *cx)
     r = malloc(sizeof(double) * M);
     N = malloc(sizeof(double) * (nf * nf + 1));
     A = malloc(sizeof(double) * (nf * nf + 1));
-    Nc = malloc(sizeof(double) * (nf * nf + 1));
     g = malloc(sizeof(double) * (nf + 1));
-    if (!J || !r || !N || !A || !g || !Nc) goto nomem;
+    if (!J || !r || !N || !A || !g) goto nomem;
 
     /* identifiability: rank-revealing QR of J with unit columns; the columns past the rank
      * (and zero columns) are held.  first at the nominal, then again at the estimate: a
@@ -601,13 +601,14 @@ static int run_calib(ctx *cx)
     double *cov = malloc(sizeof(double) * (nf * nf + 1));
     if (!cov) goto nomem;
     int covok = 1;
+    dhe_ws *ws = spd_ws(nf);
     for (int a = 0; a < nf && covok; a++) {
         double e[4 * DH_MAX_LINKS + 12] = { 0 };
         e[a] = 1;
-        memcpy(Nc, N, sizeof(double) * nf * nf);
-        if (spd_solve(nf, Nc, e)) covok = 0;
+        if (spd_solve(nf, N, e, ws)) covok = 0;
         for (int b = 0; b < nf; b++) cov[a * nf + b] = e[b];
     }
+    dhe_ws_free(ws);
     for (int a = 0; a < nf && covok; a++) {
         sig[idx[a]] = sqrt(s2 * cov[a * nf + a]);
         for (int b = a + 1; b < nf; b++) {
@@ -687,7 +688,7 @@ nomem:
     status = EXIT_SYSTEM;
 done:
     free(c.hayati); free(c.nom); free(c.v); free(free_); free(idx); free(perm); free(unid); free(switched); free(moved);
-    free(p); free(pt); free(sig); free(J); free(r); free(N); free(A); free(g); free(Nc);
+    free(p); free(pt); free(sig); free(J); free(r); free(N); free(A); free(g);
     free(fit.q); free(fit.y); free(hold.q); free(hold.y);
     return status;
 }
